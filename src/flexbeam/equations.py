@@ -1,0 +1,150 @@
+"""Kane's equations of the beam on a base in prescribed motion, linear in the modal coordinates.
+
+docs/derivation.md, section 5. For a base with angular velocity omega, angular acceleration
+omega_dot and root acceleration a_O (all in A components), the deformation equations are
+
+    M q'' + C(omega) q' + [K0 + K(omega_dot, omega omega^T, a_O)] q = f(omega_dot, omega omega^T, a_O)
+
+with C linear in omega and K, f linear in the 15 "motion features"
+c = (omega_dot, vec(omega omega^T), a_O). The coefficient matrices of each feature are formed
+once (`MotionEquations.build`); a time step then contracts them with c(t).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.csgraph import connected_components
+
+from .integrals import ModalIntegrals
+
+EPS = np.zeros((3, 3, 3))
+EPS[0, 1, 2] = EPS[1, 2, 0] = EPS[2, 0, 1] = 1.0
+EPS[0, 2, 1] = EPS[2, 1, 0] = EPS[1, 0, 2] = -1.0
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Matrix of v x (.), so that skew(v) @ w = cross(v, w)."""
+    return -np.einsum("ijk,k->ij", EPS, v)
+
+
+def gyroscopic(I: ModalIntegrals, omega: np.ndarray) -> np.ndarray:
+    """C(omega), (nu, nu), eq. 5.4: Coriolis of the translation and gyroscopic of the rotation."""
+    W = skew(omega)
+    J = np.diag(I.J)
+    G = J @ W - skew(J @ omega) + W @ J
+    return 2.0 * np.einsum("ab,abij->ij", W, I.N) + np.einsum("ab,abij->ij", G, I.NR)
+
+
+def _base_terms(I: ModalIntegrals, omega_dot, Om):
+    """B = omega_dot x + omega x omega x (eq. 5.2) and the section torque T0 (eq. 5.6), from Om = omega omega^T."""
+    B = skew(omega_dot) + Om - np.trace(Om) * np.eye(3)
+    T0 = I.J * omega_dot + np.einsum("ijk,k,jk->i", EPS, I.J, Om)
+    return B, T0
+
+
+def motion_stiffness(I: ModalIntegrals, omega_dot, Om, acc_O) -> np.ndarray:
+    """K(omega_dot, Om, a_O), (nu, nu), eqs. 5.5-5.8: softening, Euler, geometric stiffening."""
+    B, T0 = _base_terms(I, omega_dot, Om)
+    J = I.J
+    # rotatory part, eq. 5.7: -[J wd x] + J [wd x] - W [J w x] + W J W, bilinear terms through Om
+    Kr = -skew(J * omega_dot) + np.diag(J) @ skew(omega_dot)
+    Kr = Kr - np.einsum("aik,ibl,l,kl->ab", EPS, EPS, J, Om) + np.einsum("aik,ibl,i,kl->ab", EPS, EPS, J, Om)
+    K_gamma = -T0[0] * I.NR[1, 2] + T0[1] * I.NR[0, 2] - T0[2] * I.NR[0, 1]  # eq. 5.8
+    alpha = acc_O + B[:, 1:] @ I.eccentricity[1:]  # A0(x) = alpha + beta x, eq. 5.3
+    beta = B[:, 0]
+    K_geo = np.einsum("c,cij->ij", alpha, I.H0) + np.einsum("c,cij->ij", beta, I.H1)
+    return np.einsum("ab,abij->ij", B, I.N) + np.einsum("ab,abij->ij", Kr, I.NR) + K_gamma + K_geo
+
+
+def inertial_forcing(I: ModalIntegrals, omega_dot, Om, acc_O) -> np.ndarray:
+    """f(omega_dot, Om, a_O), (nu,), eq. 5.9: minus the generalized inertia force of the rigid motion."""
+    B, T0 = _base_terms(I, omega_dot, Om)
+    alpha = acc_O + B[:, 1:] @ I.eccentricity[1:]
+    beta = B[:, 0]
+    return -(alpha @ I.F0 + beta @ I.F1) - T0 @ I.FR
+
+
+def motion_features(omega: np.ndarray, omega_dot: np.ndarray, acc_O: np.ndarray) -> np.ndarray:
+    """c(t) = (omega_dot, vec(omega omega^T), a_O), shape (nt, 15), from (nt, 3) arrays in A components."""
+    Om = np.einsum("ti,tj->tij", omega, omega).reshape(len(omega), 9)
+    return np.concatenate([omega_dot, Om, acc_O], axis=1)
+
+
+def _unit_features():
+    """The 15 unit motion states (omega_dot, Om, a_O) whose coefficient matrices span K and f."""
+    for m in range(15):
+        c = np.zeros(15)
+        c[m] = 1.0
+        yield c[:3], c[3:12].reshape(3, 3), c[12:]
+
+
+@dataclass(frozen=True)
+class MotionEquations:
+    """M q'' + (D0 + sum_k omega_k C_k) q' + (K0 + sum_m c_m K_m) q = sum_m c_m f_m, in some coordinates.
+
+    mass: (n, n); damping0: (n, n); damping: (3, n, n); stiffness0: (n, n);
+    stiffness: (15, n, n); forcing: (15, n).
+    """
+
+    mass: np.ndarray
+    damping0: np.ndarray
+    damping: np.ndarray
+    stiffness0: np.ndarray
+    stiffness: np.ndarray
+    forcing: np.ndarray
+
+    @classmethod
+    def build(cls, I: ModalIntegrals) -> "MotionEquations":
+        units = list(_unit_features())
+        return cls(
+            mass=I.mass,
+            damping0=np.zeros_like(I.mass),
+            damping=np.stack([gyroscopic(I, e) for e in np.eye(3)]),
+            stiffness0=I.stiffness,
+            stiffness=np.stack([motion_stiffness(I, *u) for u in units]),
+            forcing=np.stack([inertial_forcing(I, *u) for u in units]),
+        )
+
+    @property
+    def size(self) -> int:
+        return self.mass.shape[0]
+
+    def map(self, left: np.ndarray, right: np.ndarray) -> "MotionEquations":
+        """The equations premultiplied by `left` (k, n) with q = right @ eta (n, m)."""
+        lr = lambda A: left @ A @ right  # noqa: E731
+        return MotionEquations(
+            mass=lr(self.mass),
+            damping0=lr(self.damping0),
+            damping=np.einsum("ki,mij,jl->mkl", left, self.damping, right),
+            stiffness0=lr(self.stiffness0),
+            stiffness=np.einsum("ki,mij,jl->mkl", left, self.stiffness, right),
+            forcing=self.forcing @ left.T,
+        )
+
+    def coefficients(self, omega: np.ndarray, features: np.ndarray):
+        """(C, K, f) at nt instants: shapes (nt, n, n), (nt, n, n), (nt, n)."""
+        n, nt = self.size, len(omega)
+        C = self.damping0 + (omega @ self.damping.reshape(3, n * n)).reshape(nt, n, n)
+        K = self.stiffness0 + (features @ self.stiffness.reshape(15, n * n)).reshape(nt, n, n)
+        return C, K, features @ self.forcing
+
+    def excited(self, omega: np.ndarray, features: np.ndarray, initial: np.ndarray) -> np.ndarray:
+        """Indices of the coordinates that can move, for motion samples omega (nt, 3), features (nt, 15).
+
+        Coordinates coupled to nothing that is forced or initially displaced stay exactly zero
+        (e.g. out-of-plane bending and twist of a symmetric beam in planar motion) and can be
+        dropped without changing the solution. `initial`: (n,) nonzero where d0 or v0 is nonzero.
+        """
+        w_on = np.abs(omega).max(axis=0) > 0.0
+        c_on = np.abs(features).max(axis=0) > 0.0
+        coupling = (self.mass != 0) | (self.damping0 != 0) | (self.stiffness0 != 0)
+        coupling |= np.any(self.damping[w_on] != 0, axis=0) | np.any(self.stiffness[c_on] != 0, axis=0)
+        forced = np.any(self.forcing[c_on] != 0, axis=0) | (initial != 0)
+        _, label = connected_components(coupling | coupling.T, directed=False)
+        return np.flatnonzero(np.isin(label, label[forced]))
+
+    def select(self, keep: np.ndarray) -> "MotionEquations":
+        """The equations of the coordinates `keep` only."""
+        E = np.eye(self.size)[:, keep]
+        return self.map(E.T, E)

@@ -1,0 +1,106 @@
+"""Modal integrals: every integral over the beam that the equations of motion need.
+
+Computed once when a model is built (docs/derivation.md, section 4). Notation:
+
+* R1(x), shape (3, nu): linear part of the position of the centroid P relative to O, base-frame
+  components, r_P = r0 + R1 q + 1/2 q^T R2 q, r0 = (x, e2, e3)              (eq. 2.6)
+* R2(x), shape (3, nu, nu): its quadratic part (foreshortening and eccentric rotation)  (eq. 2.7)
+* Theta(x), shape (3, nu): small rotation of the section, (theta1, theta2, theta3) =
+  (twist, -u3', u2')                                                         (eq. 2.3)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .beam import Beam
+from .modes import ModalBasis, gauss_rule
+
+
+@dataclass(frozen=True)
+class ModalIntegrals:
+    """Precomputed modal integrals (SI units; nu = number of modal coordinates).
+
+    mass: (nu, nu) total mass matrix, translational plus rotatory.
+    stiffness: (nu, nu) elastic stiffness K0 from the strain energy (eq. 2.8).
+    N: (3, 3, nu, nu), N[a, b] = int rho R1_a^T R1_b dx.
+    NR: (3, 3, nu, nu), NR[a, b] = int Theta_a^T Theta_b dx.
+    F0, F1: (3, nu), int rho R1_c dx and int rho x R1_c dx.
+    FR: (3, nu), int Theta_k dx.
+    H0, H1: (3, nu, nu), int rho R2_c dx and int rho x R2_c dx.
+    J: (3,), section rotatory inertia per length (J1, J2, J3), kg m.
+    eccentricity: (3,), r0 offset (0, e2, e3), m.
+    """
+
+    mass: np.ndarray
+    stiffness: np.ndarray
+    N: np.ndarray
+    NR: np.ndarray
+    F0: np.ndarray
+    F1: np.ndarray
+    FR: np.ndarray
+    H0: np.ndarray
+    H1: np.ndarray
+    J: np.ndarray
+    eccentricity: np.ndarray
+
+
+def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray):
+    """Linear and local quadratic kinematic operators at the points x.
+
+    Returns (R1, Theta, R2_local) with R1: (3, nx, nu); Theta: (3, nx, nu);
+    R2_local: (3, nx, nu, nu), the quadratic part of r_P without the foreshortening integral,
+    which is non-local and added in `build_integrals` (eq. 4.3).
+    """
+    e2, e3 = beam.eccentricity
+    s = basis.field("s", x)
+    u2, u3 = basis.field("u2", x), basis.field("u3", x)
+    d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
+    th = basis.field("theta1", x)
+    theta = np.stack([th, -d3, d2])  # eq. 2.3
+    R1 = np.stack([s - e2 * theta[2] + e3 * theta[1], u2 - e3 * theta[0], u3 + e2 * theta[0]])  # eq. 2.6
+
+    def sym(a, b):
+        outer = np.einsum("xi,xj->xij", a, b)
+        return outer + outer.transpose(0, 2, 1)
+
+    t1, t2, t3 = theta
+    # eq. 2.7: second-order parts of e2 b2 + e3 b3 (R2 such that r2 = 1/2 q^T R2 q)
+    R2_1 = e2 * sym(t1, t2) + e3 * sym(t1, t3)
+    R2_2 = -e2 * (sym(t1, t1) + sym(t3, t3)) / 2.0 + e3 * sym(t2, t3)
+    R2_3 = -e3 * (sym(t1, t1) + sym(t2, t2)) / 2.0
+    return R1, theta, np.stack([R2_1, R2_2, R2_3])
+
+
+def build_integrals(basis: ModalBasis, beam: Beam) -> ModalIntegrals:
+    """Compute every modal integral of the equations of motion (docs/derivation.md section 4)."""
+    L, rho = beam.length, beam.mass_per_length
+    rule = gauss_rule(L, max(basis.axial, basis.lateral, basis.torsion) + 4)
+    x, w = rule.points, rule.weights
+    R1, theta, R2 = section_operators(basis, beam, x)
+
+    N = np.einsum("axi,x,bxj->abij", R1, rho * w, R1)
+    NR = np.einsum("axi,x,bxj->abij", theta, w, theta)
+    F0 = np.einsum("axi,x->ai", R1, rho * w)
+    F1 = np.einsum("axi,x->ai", R1, rho * x * w)
+    FR = np.einsum("axi,x->ai", theta, w)
+    H0 = np.einsum("cxij,x->cij", R2, rho * w)
+    H1 = np.einsum("cxij,x->cij", R2, rho * x * w)
+
+    # Foreshortening, R2_1 += -P(x): swap the order of integration (eq. 4.3),
+    # int_0^L f(x) P(x) dx = int_0^L phi'^T phi'(sigma) [int_sigma^L f(x) dx] dsigma.
+    d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
+    slope = np.einsum("xi,xj->xij", d2, d2) + np.einsum("xi,xj->xij", d3, d3)
+    H0[0] -= np.einsum("xij,x->ij", slope, rho * (L - x) * w)
+    H1[0] -= np.einsum("xij,x->ij", slope, rho * 0.5 * (L**2 - x**2) * w)
+
+    J = np.array(beam.section_inertia)
+    mass = np.einsum("aaij->ij", N) + np.einsum("a,aaij->ij", J, NR)
+
+    EI3, EI2 = beam.bending_stiffness
+    stiffness = np.zeros((basis.size, basis.size))
+    for name, k, der in (("s", beam.axial_stiffness, 1), ("u2", EI3, 2), ("u3", EI2, 2), ("theta1", beam.torsional_stiffness, 1)):
+        phi = basis.field(name, x, der)
+        stiffness += k * (phi.T * w) @ phi  # eq. 2.8
+    return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]))

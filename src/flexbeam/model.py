@@ -1,0 +1,87 @@
+"""The immutable model: beam, modal basis, constraints and base motion, with every integral precomputed."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigh
+
+from .beam import Beam
+from .constraints import Constraints, baumgarte, boundary_constraints, eliminate, null_space_basis
+from .equations import MotionEquations
+from .integrals import ModalIntegrals, build_integrals
+from .modes import ModalBasis
+from .motion import PrescribedMotion
+
+CONSTRAINT_METHODS = ("elimination", "baumgarte")
+
+
+@dataclass(frozen=True)
+class Station:
+    """Operators giving the deformation at x (m) from q: u1 = S q - 1/2 q^T P q, u2, u3, theta1."""
+
+    x: float
+    S: np.ndarray
+    P: np.ndarray
+    U2: np.ndarray
+    U3: np.ndarray
+    T: np.ndarray
+
+    @classmethod
+    def at(cls, basis: ModalBasis, x: float) -> "Station":
+        row = lambda name: basis.field(name, x)[0]  # noqa: E731
+        return cls(x, row("s"), basis.foreshortening(x), row("u2"), row("u3"), row("theta1"))
+
+    def deformation(self, q: np.ndarray) -> np.ndarray:
+        """(u1, u2, u3, theta1) at x for each row of q (nt, nu): shape (nt, 4), m and rad (eq. 2.4)."""
+        u1 = q @ self.S - 0.5 * ((q @ self.P) * q).sum(axis=1)
+        return np.stack([u1, q @ self.U2, q @ self.U3, q @ self.T], axis=1)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A beam on a base in prescribed motion, ready to integrate.
+
+    equations: the second-order system in the integration coordinates eta; q = transform @ eta.
+    """
+
+    beam: Beam
+    basis: ModalBasis
+    motion: PrescribedMotion
+    constraints: Constraints
+    integrals: ModalIntegrals
+    equations: MotionEquations
+    transform: np.ndarray
+    tip: Station
+
+    @classmethod
+    def build(
+        cls,
+        beam: Beam,
+        basis: ModalBasis,
+        motion: PrescribedMotion,
+        root: str = "clamped",
+        tip: str = "free",
+        natural_conditions: str = "natural",
+        constraint_method: str = "elimination",
+        baumgarte_alpha: float = 10.0,
+        baumgarte_beta: float = 10.0,
+    ) -> "Model":
+        integrals = build_integrals(basis, beam)
+        full = MotionEquations.build(integrals)
+        constraints = boundary_constraints(basis, root, tip, natural_conditions)
+        if constraint_method == "elimination":
+            eqs, transform = eliminate(full, basis, constraints)
+        else:
+            eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
+        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length))
+
+    def natural_frequencies(self) -> np.ndarray:
+        """Frequencies (rad/s) of the constrained beam with the base at rest, ascending.
+
+        Computed from the full modal equations with the constraints eliminated, whatever the
+        constraint method of the model.
+        """
+        Z = null_space_basis(self.basis, self.constraints)
+        w2 = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.integrals.mass @ Z, eigvals_only=True)
+        return np.sqrt(np.clip(w2, 0.0, None))

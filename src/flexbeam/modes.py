@@ -1,0 +1,192 @@
+"""Craig-Bampton modal functions of a uniform beam (docs/derivation.md, section 3).
+
+Two families of global shape functions on 0 <= x <= L, none of which satisfies any particular
+boundary condition at a free or loaded end:
+
+* lateral (used for u2 and for u3): clamped-clamped beam eigenfunctions ("dynamic" modes)
+  plus the four cubic Hermite shapes of unit end displacement / unit end rotation ("static" modes);
+* rod (used for the stretch s and for the twist theta1): fixed-fixed rod eigenfunctions
+  sqrt(2) sin(k pi x/L) plus the two linear shapes of unit end displacement.
+
+Dynamic modes are normalised to a unit mean square over the length, so modal coordinates are in
+the unit of the field (m or rad); the rotation shapes carry a factor L and their coordinate is a
+rotation in rad.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
+
+
+@lru_cache(maxsize=None)
+def clamped_clamped_roots(count: int) -> tuple[float, ...]:
+    """First `count` roots z = beta L of cos z cosh z = 1 (z > 0), dimensionless."""
+    roots = []
+    for n in range(1, count + 1):
+        centre = (n + 0.5) * np.pi
+        roots.append(brentq(lambda z: np.cos(z) - 1.0 / np.cosh(z), centre - 0.5, centre + 0.5, xtol=1e-15))
+    return tuple(roots)
+
+
+def _clamped_clamped(xi: np.ndarray, z: float, derivative: int) -> np.ndarray:
+    """d^k/dxi^k of the clamped-clamped mode cosh - cos - sigma (sinh - sin), k = derivative.
+
+    The hyperbolic part is written as 1/2 [(1 - sigma) e^{z xi} + (1 + sigma) e^{-z xi}] with
+    1 - sigma = (cos z - sin z - e^{-z}) / (sinh z - sin z), which avoids the cancellation of
+    cosh and sinh for high modes.
+    """
+    denom_scaled = 0.5 * (1.0 - np.exp(-2.0 * z)) - np.sin(z) * np.exp(-z)  # e^{-z} (sinh z - sin z)
+    one_minus_sigma_exp = (np.cos(z) - np.sin(z) - np.exp(-z)) / denom_scaled * np.exp(z * (xi - 1.0))
+    sigma = 1.0 - (np.cos(z) - np.sin(z) - np.exp(-z)) * np.exp(-z) / denom_scaled
+    grow = 0.5 * one_minus_sigma_exp
+    decay = 0.5 * (1.0 + sigma) * np.exp(-z * xi)
+    c, s = np.cos(z * xi), np.sin(z * xi)
+    k = derivative % 4
+    hyper = grow + decay if derivative % 2 == 0 else grow - decay
+    trig = (-c + sigma * s, s + sigma * c, c - sigma * s, -s - sigma * c)[k]
+    return z**derivative * (hyper + trig)
+
+
+def _hermite(xi: np.ndarray, length: float, derivative: int) -> np.ndarray:
+    """The four cubic Hermite shapes and their x-derivatives, shape (len(xi), 4).
+
+    Columns: unit u(0), unit u'(0), unit u(L), unit u'(L).
+    """
+    coeffs = np.array(
+        [
+            [1.0, 0.0, -3.0, 2.0],
+            [0.0, length, -2.0 * length, length],
+            [0.0, 0.0, 3.0, -2.0],
+            [0.0, 0.0, -length, length],
+        ]
+    )  # row j: shape j = sum_p coeffs[j, p] xi^p
+    poly = np.polynomial.polynomial
+    cols = [poly.polyval(xi, poly.polyder(c, derivative)) if derivative else poly.polyval(xi, c) for c in coeffs]
+    return np.stack(cols, axis=-1) / length**derivative
+
+
+@dataclass(frozen=True)
+class ShapeFamily:
+    """One Craig-Bampton family on [0, L]: `dynamic` eigenfunctions followed by its static shapes.
+
+    kind: "lateral" (clamped-clamped beam modes + 4 Hermite shapes) or "rod"
+    (fixed-fixed rod modes + 2 linear shapes).
+    """
+
+    kind: str
+    dynamic: int
+    length: float
+
+    @property
+    def size(self) -> int:
+        return self.dynamic + (4 if self.kind == "lateral" else 2)
+
+    def evaluate(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """d^k phi_j / dx^k at the points x (m), shape (len(x), size), in 1/m^k."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        xi = x / self.length
+        if self.kind == "lateral":
+            dyn = [_clamped_clamped(xi, z, derivative) / self.length**derivative for z in clamped_clamped_roots(self.dynamic)]
+            static = _hermite(xi, self.length, derivative)
+        else:
+            dyn = []
+            for k in range(1, self.dynamic + 1):
+                w = k * np.pi
+                base = (np.sin, np.cos, lambda a: -np.sin(a), lambda a: -np.cos(a))[derivative % 4](w * xi)
+                dyn.append(np.sqrt(2.0) * w**derivative * base / self.length**derivative)
+            lin = np.stack([1.0 - xi, xi], axis=-1) if derivative == 0 else (
+                np.tile([-1.0 / self.length, 1.0 / self.length], (len(xi), 1)) if derivative == 1 else np.zeros((len(xi), 2))
+            )
+            static = lin
+        dyn_arr = np.stack(dyn, axis=-1) if dyn else np.zeros((len(xi), 0))
+        return np.concatenate([dyn_arr, static], axis=-1)
+
+
+FIELDS = ("s", "u2", "u3", "theta1")
+
+
+@dataclass(frozen=True)
+class ModalBasis:
+    """Global modal functions of the four deformation measures s, u2, u3, theta1.
+
+    The coordinate vector q is the concatenation of the families' coordinates in the order
+    s, u2, u3, theta1; a family with zero dynamic modes (axial or torsion) is switched off and has
+    no coordinates. Each phi_kj is zero outside its own family (docs/derivation.md eq. 3.1).
+    """
+
+    length: float
+    axial: int
+    lateral: int
+    torsion: int
+
+    def family(self, field: str) -> ShapeFamily | None:
+        count = {"s": self.axial, "u2": self.lateral, "u3": self.lateral, "theta1": self.torsion}[field]
+        if count == 0:
+            return None
+        return ShapeFamily("lateral" if field in ("u2", "u3") else "rod", count, self.length)
+
+    @property
+    def slices(self) -> dict[str, slice]:
+        """Position of each present field's coordinates in q."""
+        out, start = {}, 0
+        for field in FIELDS:
+            fam = self.family(field)
+            if fam is not None:
+                out[field] = slice(start, start + fam.size)
+                start += fam.size
+        return out
+
+    @property
+    def size(self) -> int:
+        """Number of modal coordinates nu."""
+        return sum(sl.stop - sl.start for sl in self.slices.values())
+
+    def field(self, name: str, x: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Row matrix of d^k phi_{name, j}/dx^k at x, shape (len(x), nu): zero outside the family."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        out = np.zeros((len(x), self.size))
+        fam = self.family(name)
+        if fam is not None:
+            out[:, self.slices[name]] = fam.evaluate(x, derivative)
+        return out
+
+    def foreshortening(self, x: float) -> np.ndarray:
+        """P(x) = (P22 + P33)(x) = int_0^x (phi2'^T phi2' + phi3'^T phi3') dsigma, shape (nu, nu), 1/m.
+
+        u1(x) = s(x) - 1/2 q^T P(x) q (docs/derivation.md eq. 2.4). Computed with a Gauss rule
+        that integrates the products to round-off.
+        """
+        if x <= 0.0:
+            return np.zeros((self.size, self.size))
+        rule = gauss_rule(x, self.lateral)
+        d2 = self.field("u2", rule.points, 1)
+        d3 = self.field("u3", rule.points, 1)
+        return (d2.T * rule.weights) @ d2 + (d3.T * rule.weights) @ d3
+
+
+@dataclass(frozen=True)
+class QuadratureRule:
+    """Composite Gauss-Legendre points (m) and weights (m) on [0, length]."""
+
+    points: np.ndarray
+    weights: np.ndarray
+
+
+def gauss_rule(length: float, highest_mode: int, points_per_segment: int = 16) -> QuadratureRule:
+    """A composite Gauss-Legendre rule on [0, length] exact to round-off for products of modes.
+
+    The products of two modes up to `highest_mode` oscillate with wavenumber up to about
+    2 (highest_mode + 1) pi / L; one 16-point segment per half wavelength of the highest mode
+    integrates them to round-off (tests/test_modes.py checks it by doubling the rule).
+    """
+    segments = max(4, highest_mode + 2)
+    nodes, w = np.polynomial.legendre.leggauss(points_per_segment)
+    edges = np.linspace(0.0, length, segments + 1)
+    half = 0.5 * np.diff(edges)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    points = (mid[:, None] + half[:, None] * nodes[None, :]).ravel()
+    weights = (half[:, None] * w[None, :]).ravel()
+    return QuadratureRule(points, weights)

@@ -1,0 +1,167 @@
+"""Prescribed base motion: laws of time and the chain of steps from the inertial frame N to A.
+
+docs/derivation.md, section 1. A chain step either rotates the current frame about one of its
+own axes by an angle law, or translates it by a constant vector or by a law along one of its axes.
+The kinematics of every step are composed exactly (no small-angle assumption).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+LAW_PARAMETERS = {
+    "constant": ("value",),
+    "constant_rate": ("rate",),
+    "smooth_ramp": ("final", "ramp_time"),
+    "spinup": ("final_rate", "ramp_time"),
+    "sine": ("amplitude", "omega", "phase"),
+    "table": ("times", "values"),
+}
+
+
+@dataclass(frozen=True)
+class Law:
+    """A scalar function of time f(t) with its first two derivatives.
+
+    kind: one of LAW_PARAMETERS; params: the numbers it needs (see docs/scenarios.md).
+    The unit of f is that of the quantity it drives (rad for a rotation, m for a translation).
+    """
+
+    kind: str
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.kind == "table":
+            spline = CubicSpline(np.asarray(self.params["times"], float), np.asarray(self.params["values"], float))
+            object.__setattr__(self, "_spline", spline)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times (s) where a derivative of f is discontinuous: steps should fall on them."""
+        if self.kind in ("smooth_ramp", "spinup"):
+            return (float(self.params["ramp_time"]),)
+        if self.kind == "table":
+            return tuple(float(t) for t in self.params["times"])
+        return ()
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f, df/dt, d2f/dt2) at the times t (s)."""
+        t = np.asarray(t, dtype=float)
+        p, k = self.params, self.kind
+        zero = np.zeros_like(t)
+        if k == "constant":
+            return zero + p["value"], zero, zero
+        if k == "constant_rate":
+            return p["rate"] * t, zero + p["rate"], zero
+        if k == "sine":
+            arg = p["omega"] * t + p["phase"]
+            a, w = p["amplitude"], p["omega"]
+            return a * np.sin(arg), a * w * np.cos(arg), -a * w**2 * np.sin(arg)
+        if k == "table":
+            s = self._spline
+            return s(t), s(t, 1), s(t, 2)
+        T = p["ramp_time"]
+        on = t < T
+        tc = np.minimum(t, T)
+        arg = 2.0 * np.pi * tc / T
+        if k == "smooth_ramp":
+            F = p["final"]
+            f = np.where(on, F / T * (tc - T / (2 * np.pi) * np.sin(arg)), F)
+            fd = np.where(on, F / T * (1.0 - np.cos(arg)), 0.0)
+            fdd = np.where(on, F / T * (2 * np.pi / T) * np.sin(arg), 0.0)
+            return f, fd, fdd
+        if k == "spinup":
+            W = p["final_rate"]
+            f = np.where(on, W / T * (tc**2 / 2 + (T / (2 * np.pi)) ** 2 * (np.cos(arg) - 1.0)), W * (t - T / 2))
+            fd = np.where(on, W / T * (tc - T / (2 * np.pi) * np.sin(arg)), W)
+            fdd = np.where(on, W / T * (1.0 - np.cos(arg)), 0.0)
+            return f, fd, fdd
+        raise ValueError(f"unknown law {k!r}")
+
+
+@dataclass(frozen=True)
+class ChainStep:
+    """One step of the chain from N to A.
+
+    rotate: axis 1, 2 or 3 of the current frame, turned by `law` (rad), or
+    translate: constant offset (m, current frame), or translate_axis with `law` (m).
+    """
+
+    rotate: int | None = None
+    translate: tuple[float, float, float] | None = None
+    translate_axis: int | None = None
+    law: Law | None = None
+
+
+@dataclass(frozen=True)
+class BaseKinematics:
+    """Motion of the base frame A at the times t, all vectors in A components (SI units).
+
+    omega: (nt, 3) angular velocity of A in N, rad/s; omega_dot: (nt, 3), rad/s^2;
+    acc_O: (nt, 3) acceleration of O in N, m/s^2; vel_O: (nt, 3), m/s;
+    rotation: (nt, 3, 3) matrix whose columns are a1, a2, a3 in N components; position: (nt, 3) m in N.
+    """
+
+    omega: np.ndarray
+    omega_dot: np.ndarray
+    acc_O: np.ndarray
+    vel_O: np.ndarray
+    rotation: np.ndarray
+    position: np.ndarray
+
+
+def _axis_rotation(axis: int, angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis - 1]
+    R = np.zeros(angle.shape + (3, 3))
+    R[..., axis - 1, axis - 1] = 1.0
+    R[..., i, i] = c
+    R[..., j, j] = c
+    R[..., i, j] = -s
+    R[..., j, i] = s
+    return R
+
+
+@dataclass(frozen=True)
+class PrescribedMotion:
+    """A chain of steps that gives the base frame A as a function of time."""
+
+    chain: tuple[ChainStep, ...]
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(sorted({b for step in self.chain if step.law for b in step.law.breakpoints}))
+
+    def kinematics(self, t: np.ndarray) -> BaseKinematics:
+        """Compose the chain at the times t (s): docs/derivation.md eq. 1.1-1.2."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        nt = len(t)
+        R = np.broadcast_to(np.eye(3), (nt, 3, 3)).copy()
+        p, v, a = (np.zeros((nt, 3)) for _ in range(3))
+        w, wd = np.zeros((nt, 3)), np.zeros((nt, 3))
+        for step in self.chain:
+            if step.rotate is not None:
+                f, fd, fdd = step.law.evaluate(t)
+                axis = R[:, :, step.rotate - 1]
+                rel = fd[:, None] * axis
+                wd = wd + fdd[:, None] * axis + np.cross(w, rel)
+                w = w + rel
+                R = R @ _axis_rotation(step.rotate, f)
+            else:
+                if step.translate is not None:
+                    c = np.broadcast_to(np.asarray(step.translate, float), (nt, 3))
+                    cd = cdd = np.zeros((nt, 3))
+                else:
+                    f, fd, fdd = step.law.evaluate(t)
+                    e = np.eye(3)[step.translate_axis - 1]
+                    c, cd, cdd = f[:, None] * e, fd[:, None] * e, fdd[:, None] * e
+                rc = np.einsum("tij,tj->ti", R, c)
+                rcd = np.einsum("tij,tj->ti", R, cd)
+                rcdd = np.einsum("tij,tj->ti", R, cdd)
+                a = a + np.cross(wd, rc) + np.cross(w, np.cross(w, rc)) + 2 * np.cross(w, rcd) + rcdd
+                v = v + np.cross(w, rc) + rcd
+                p = p + rc
+        to_A = lambda vec: np.einsum("tji,tj->ti", R, vec)  # noqa: E731  (R^T vec)
+        return BaseKinematics(to_A(w), to_A(wd), to_A(a), to_A(v), R, p)

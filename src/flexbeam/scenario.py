@@ -1,0 +1,325 @@
+"""Scenario files: read a TOML scenario, validate it whole, and build the model and run settings.
+
+The keys are the contract of docs/scenarios.md. Every problem found is collected and reported at
+once in a ScenarioError naming the key, what was expected and what was received; nothing is built
+from a scenario with any problem.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from .beam import Beam
+from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS
+from .integrators import METHODS, Settings
+from .model import CONSTRAINT_METHODS, Model
+from .modes import ModalBasis
+from .motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
+
+LATER_TIP_CONDITIONS = ("clamped", "pinned")
+
+
+class ScenarioError(ValueError):
+    """A scenario with one or more problems; `problems` lists them, one sentence each."""
+
+    def __init__(self, problems: list[str], source: str = "scenario"):
+        self.problems = problems
+        super().__init__(f"{source}: {len(problems)} problem(s):\n" + "\n".join(f"  - {p}" for p in problems))
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenarios (files shipped in flexbeam/scenarios)."""
+    return sorted(p.name[:-5] for p in resources.files("flexbeam.scenarios").iterdir() if p.name.endswith(".toml"))
+
+
+def builtin_text(name: str) -> str:
+    return resources.files("flexbeam.scenarios").joinpath(f"{name}.toml").read_text()
+
+
+def builtin_description(name: str) -> str:
+    """First comment line of a built-in scenario file."""
+    return builtin_text(name).splitlines()[0].lstrip("# ").strip()
+
+
+def load(source: str) -> tuple[dict, str]:
+    """Read a built-in name or a TOML path; returns (raw table, label)."""
+    if source in builtin_names():
+        return tomllib.loads(builtin_text(source)), source
+    path = Path(source)
+    if not path.is_file():
+        raise ScenarioError([f"no built-in scenario or file named {source!r} (built-ins: {', '.join(builtin_names())})"], source)
+    try:
+        return tomllib.loads(path.read_text()), str(path)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError([f"not valid TOML: {exc}"], str(path)) from None
+
+
+class _Reader:
+    """Typed access to a nested table that records problems instead of raising."""
+
+    def __init__(self):
+        self.problems: list[str] = []
+
+    def table(self, parent: dict, key: str, where: str, required: bool = True) -> dict:
+        if key not in parent:
+            if required:
+                self.problems.append(f"[{where}] is missing")
+            return {}
+        value = parent[key]
+        if not isinstance(value, dict):
+            self.problems.append(f"{where} must be a table, got {type(value).__name__}")
+            return {}
+        return value
+
+    def unknown(self, table: dict, allowed, where: str):
+        for key in table:
+            if key not in allowed:
+                self.problems.append(f"{where}.{key} is not a known key (expected one of: {', '.join(allowed)})")
+
+    def number(self, table: dict, key: str, where: str, default=None, positive=False, nonneg=False, required=True):
+        if key not in table:
+            if default is None and required:
+                self.problems.append(f"{where}.{key} is missing (expected a number)")
+            return default
+        value = table[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.problems.append(f"{where}.{key} must be a finite number, got {value!r}")
+            return default
+        if positive and value <= 0:
+            self.problems.append(f"{where}.{key} must be > 0, got {value!r}")
+        if nonneg and value < 0:
+            self.problems.append(f"{where}.{key} must be >= 0, got {value!r}")
+        return float(value)
+
+    def integer(self, table: dict, key: str, where: str, default: int, minimum: int):
+        value = table.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.problems.append(f"{where}.{key} must be an integer, got {value!r}")
+            return default
+        if value < minimum:
+            self.problems.append(f"{where}.{key} must be >= {minimum}, got {value!r}")
+        return value
+
+    def choice(self, table: dict, key: str, where: str, options, default=None):
+        if key not in table:
+            if default is None:
+                self.problems.append(f"{where}.{key} is missing (expected one of: {', '.join(map(str, options))})")
+            return default
+        value = table[key]
+        if value not in options:
+            self.problems.append(f"{where}.{key} must be one of: {', '.join(map(str, options))}; got {value!r}")
+            return default
+        return value
+
+    def vector(self, table: dict, key: str, where: str, length: int, default=None):
+        if key not in table:
+            if default is None:
+                self.problems.append(f"{where}.{key} is missing (expected a list of {length} numbers)")
+            return default
+        value = table[key]
+        ok = isinstance(value, list) and len(value) == length and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+        )
+        if not ok:
+            self.problems.append(f"{where}.{key} must be a list of {length} finite numbers, got {value!r}")
+            return default
+        return [float(v) for v in value]
+
+    def boolean(self, table: dict, key: str, where: str, default: bool):
+        value = table.get(key, default)
+        if not isinstance(value, bool):
+            self.problems.append(f"{where}.{key} must be true or false, got {value!r}")
+            return default
+        return value
+
+
+BEAM_KEYS = ("length", "mass_per_length", "area", "youngs_modulus", "shear_modulus", "I2", "I3",
+             "torsion_constant", "eccentricity", "rotatory_inertia")
+MODES_KEYS = ("axial", "lateral", "torsion")
+ENDS_KEYS = ("root", "tip", "natural_conditions")
+MOTION_KEYS = ("kind", "chain")
+SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
+                   "baumgarte_alpha", "baumgarte_beta")
+DEFAULT_SETTINGS = Settings()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: the model and how to run it. `understood` is the table with defaults filled in."""
+
+    model: Model
+    t_end: float
+    output_step: float
+    method: str
+    settings: Settings
+    understood: dict
+    label: str
+
+
+def _law(r: _Reader, step: dict, where: str, t_end: float | None) -> Law | None:
+    kind = r.choice(step, "law", where, tuple(LAW_PARAMETERS))
+    if kind is None:
+        return None
+    params = {}
+    for key in LAW_PARAMETERS[kind]:
+        if kind == "table":
+            values = step.get(key)
+            if not (isinstance(values, list) and len(values) >= 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)):
+                r.problems.append(f"{where}.{key} must be a list of at least 2 numbers, got {values!r}")
+                return None
+            params[key] = [float(v) for v in values]
+        else:
+            params[key] = r.number(step, key, where, positive=(key == "ramp_time"))
+    if kind == "table" and "times" in params and "values" in params:
+        times = params["times"]
+        if len(times) != len(params["values"]):
+            r.problems.append(f"{where}: times and values must have the same length, got {len(times)} and {len(params['values'])}")
+            return None
+        if any(b <= a for a, b in zip(times, times[1:])):
+            r.problems.append(f"{where}.times must be strictly increasing, got {times}")
+            return None
+        if t_end is not None and (times[0] > 0.0 or times[-1] < t_end):
+            r.problems.append(f"{where}.times must cover [0, t_end] = [0, {t_end:g}] s, got [{times[0]:g}, {times[-1]:g}]")
+            return None
+    if any(v is None for v in params.values()):
+        return None
+    return Law(kind, params)
+
+
+def _chain(r: _Reader, motion: dict, t_end: float | None) -> tuple[list[ChainStep], list[dict]]:
+    chain = motion.get("chain")
+    if not isinstance(chain, list) or not chain or not all(isinstance(s, dict) for s in chain):
+        r.problems.append("motion.chain must be a non-empty array of tables ([[motion.chain]])")
+        return [], []
+    steps, understood = [], []
+    for i, step in enumerate(chain):
+        where = f"motion.chain[{i}]"
+        kinds = [k for k in ("rotate", "translate", "translate_axis") if k in step]
+        if len(kinds) != 1:
+            r.problems.append(f"{where} must have exactly one of rotate, translate, translate_axis; got {kinds or 'none'}")
+            continue
+        kind = kinds[0]
+        if kind == "translate":
+            r.unknown(step, ("translate",), where)
+            vec = r.vector(step, "translate", where, 3)
+            if vec is not None:
+                steps.append(ChainStep(translate=tuple(vec)))
+                understood.append({"translate": vec})
+            continue
+        allowed = (kind, "law") + (LAW_PARAMETERS.get(step.get("law"), ()))
+        r.unknown(step, allowed, where)
+        axis = r.choice(step, kind, where, (1, 2, 3))
+        law = _law(r, step, where, t_end)
+        if axis is not None and law is not None:
+            steps.append(ChainStep(**{kind: axis}, law=law))
+            understood.append({kind: axis, "law": law.kind, **law.params})
+    return steps, understood
+
+
+def parse(raw: dict, label: str = "scenario") -> Scenario:
+    """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
+    r = _Reader()
+    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation"), "scenario")
+    beam_t = r.table(raw, "beam", "beam")
+    modes_t = r.table(raw, "modes", "modes", required=False)
+    ends_t = r.table(raw, "ends", "ends")
+    motion_t = r.table(raw, "motion", "motion")
+    sim_t = r.table(raw, "simulation", "simulation")
+    for table, keys, where in ((beam_t, BEAM_KEYS, "beam"), (modes_t, MODES_KEYS, "modes"), (ends_t, ENDS_KEYS, "ends"),
+                               (motion_t, MOTION_KEYS, "motion"), (sim_t, SIMULATION_KEYS, "simulation")):
+        r.unknown(table, keys, where)
+
+    modes = {
+        "axial": r.integer(modes_t, "axial", "modes", 3, 0),
+        "lateral": r.integer(modes_t, "lateral", "modes", 5, 1),
+        "torsion": r.integer(modes_t, "torsion", "modes", 3, 0),
+    }
+    torsion_on = modes["torsion"] > 0
+    beam = {k: r.number(beam_t, k, "beam", positive=True) for k in ("length", "mass_per_length", "area", "youngs_modulus", "I2", "I3")}
+    for key in ("shear_modulus", "torsion_constant"):
+        if torsion_on or key in beam_t:
+            beam[key] = r.number(beam_t, key, "beam", positive=True)
+            if key not in beam_t:
+                r.problems[-1] += " (needed when modes.torsion > 0)"
+        else:
+            beam[key] = 0.0
+    beam["eccentricity"] = r.vector(beam_t, "eccentricity", "beam", 2, default=[0.0, 0.0])
+    beam["rotatory_inertia"] = r.boolean(beam_t, "rotatory_inertia", "beam", True)
+
+    ends = {
+        "root": r.choice(ends_t, "root", "ends", ROOT_CONDITIONS),
+        "tip": None,
+        "natural_conditions": r.choice(ends_t, "natural_conditions", "ends", NATURAL_CONDITIONS, default="natural"),
+    }
+    tip = ends_t.get("tip")
+    if tip in LATER_TIP_CONDITIONS:
+        r.problems.append(f"ends.tip = {tip!r} restrains u1(L) and needs nonlinear constraints, which this version does not "
+                          "have yet; expected 'free'")
+    else:
+        ends["tip"] = r.choice(ends_t, "tip", "ends", ("free",))
+
+    t_end = r.number(sim_t, "t_end", "simulation", positive=True)
+    output_step = r.number(sim_t, "output_step", "simulation", positive=True)
+    if t_end and output_step and output_step > t_end:
+        r.problems.append(f"simulation.output_step must be <= t_end = {t_end:g} s, got {output_step:g}")
+    sim = {
+        "t_end": t_end,
+        "output_step": output_step,
+        "method": r.choice(sim_t, "method", "simulation", tuple(METHODS), default="generalized_alpha"),
+        "rtol": r.number(sim_t, "rtol", "simulation", default=DEFAULT_SETTINGS.rtol, positive=True),
+        "atol": r.number(sim_t, "atol", "simulation", default=DEFAULT_SETTINGS.atol, positive=True),
+        "rho_inf": r.number(sim_t, "rho_inf", "simulation", default=DEFAULT_SETTINGS.rho_inf, nonneg=True),
+        "constraints": r.choice(sim_t, "constraints", "simulation", CONSTRAINT_METHODS, default="elimination"),
+        "baumgarte_alpha": r.number(sim_t, "baumgarte_alpha", "simulation", default=10.0, nonneg=True),
+        "baumgarte_beta": r.number(sim_t, "baumgarte_beta", "simulation", default=10.0, nonneg=True),
+    }
+    if sim["rho_inf"] is not None and sim["rho_inf"] > 1.0:
+        r.problems.append(f"simulation.rho_inf must be in [0, 1], got {sim['rho_inf']:g}")
+    if "step" in sim_t:
+        sim["step"] = r.number(sim_t, "step", "simulation", positive=True)
+    for key in ("baumgarte_alpha", "baumgarte_beta"):
+        if key in sim_t and sim["constraints"] != "baumgarte":
+            r.problems.append(f"simulation.{key} is only used with simulation.constraints = 'baumgarte'")
+
+    kind = r.choice(motion_t, "kind", "motion", ("prescribed", "free"))
+    steps, chain_understood = [], []
+    if kind == "free":
+        r.problems.append("motion.kind = 'free' (a free base) is not available in this version; expected 'prescribed'")
+    elif kind == "prescribed":
+        steps, chain_understood = _chain(r, motion_t, t_end)
+
+    if r.problems:
+        raise ScenarioError(r.problems, label)
+
+    understood = {
+        "beam": beam,
+        "modes": modes,
+        "ends": ends,
+        "motion": {"kind": kind, "chain": chain_understood},
+        "simulation": sim,
+    }
+    model = Model.build(
+        Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
+        ModalBasis(beam["length"], modes["axial"], modes["lateral"], modes["torsion"]),
+        PrescribedMotion(tuple(steps)),
+        root=ends["root"],
+        tip=ends["tip"],
+        natural_conditions=ends["natural_conditions"],
+        constraint_method=sim["constraints"],
+        baumgarte_alpha=sim["baumgarte_alpha"],
+        baumgarte_beta=sim["baumgarte_beta"],
+    )
+    settings = Settings(rtol=sim["rtol"], atol=sim["atol"], step=sim.get("step"), rho_inf=sim["rho_inf"],
+                        initial_step=initial_step(model, t_end))
+    return Scenario(model, t_end, output_step, sim["method"], settings, understood, label)
+
+
+def initial_step(model: Model, t_end: float) -> float:
+    """First step tried by step doubling: 1/16 of the period of the lowest flexible mode, at most t_end/100."""
+    lowest = model.natural_frequencies()
+    lowest = lowest[lowest > 1e-9]
+    period = 2 * math.pi / lowest[0] if len(lowest) else t_end
+    return min(period / 16.0, t_end / 100.0)

@@ -1,0 +1,88 @@
+"""The command-line contract: outputs, built-ins, bad input and a run that fails midway."""
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from flexbeam.scenario import builtin_text
+
+CONTRACT_COLUMNS = ["t", "tip_u1", "tip_u2", "tip_u3", "tip_theta1", "constraint_residual"]
+
+
+def flexbeam(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "flexbeam", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_run_builtin_writes_the_contract(tmp_path):
+    out = tmp_path / "spin"
+    p = flexbeam("run", "spinup", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.reader((out / "results.csv").open()))
+    assert rows[0][: len(CONTRACT_COLUMNS)] == CONTRACT_COLUMNS
+    assert len(rows) == 1 + 2001 and float(rows[-1][0]) == pytest.approx(20.0)
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "completed" and info["flexbeam_version"]
+    assert info["scenario"]["modes"] == {"axial": 3, "lateral": 5, "torsion": 3}
+    assert info["scenario"]["simulation"]["method"] == "generalized_alpha"
+    assert {"steps", "rhs_evaluations", "wall_time_integration"} <= set(info["solver"])
+    assert info["wall_time"] > 0
+
+
+def test_scenarios_lists_builtins():
+    p = flexbeam("scenarios")
+    assert p.returncode == 0 and "spinup" in p.stdout and "channel3d" in p.stdout
+    assert "spinup" in flexbeam("run", "--help").stdout
+
+
+def write(tmp_path, text):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+BAD = [
+    ("length = 10.0", "length = -1.0", "beam.length must be > 0"),
+    ("length = 10.0", "", "beam.length is missing"),
+    ("length = 10.0", 'length = "ten"', "beam.length must be a finite number"),
+    ("length = 10.0", "length = 10.0\ncolour = 3", "beam.colour is not a known key"),
+    ('law = "spinup"', 'law = "warp"', "motion.chain[0].law must be one of"),
+    ('root = "clamped"', 'root = "glued"', "ends.root must be one of"),
+    ('tip = "free"', 'tip = "clamped"', "ends.tip = 'clamped' restrains u1(L)"),
+    ("output_step = 0.01", "output_step = 30.0", "simulation.output_step must be <= t_end"),
+    ("lateral = 5", "lateral = 0", "modes.lateral must be >= 1"),
+    ('kind = "prescribed"', 'kind = "free"', "motion.kind = 'free'"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", BAD, ids=[b[2][:30] for b in BAD])
+def test_bad_input_names_the_key_and_writes_nothing(tmp_path, old, new, message):
+    text = builtin_text("spinup")
+    assert old in text
+    path = write(tmp_path, text.replace(old, new, 1))
+    out = tmp_path / "out"
+    p = flexbeam("run", str(path), "--out", str(out))
+    assert p.returncode == 2
+    assert message in p.stderr
+    assert not out.exists()
+
+
+def test_all_problems_reported_at_once(tmp_path):
+    text = builtin_text("spinup").replace("length = 10.0", "length = -1.0").replace('root = "clamped"', 'root = "x"')
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(tmp_path / "o"))
+    assert p.returncode == 2 and "beam.length" in p.stderr and "ends.root" in p.stderr
+
+
+def test_run_that_fails_midway_keeps_its_rows(tmp_path):
+    """A beam spun about its own axis above its first bending frequency buckles: the state overflows."""
+    text = builtin_text("spinup").replace("rotate = 3", "rotate = 1").replace("final_rate = 4.0", "final_rate = 200.0")
+    text = text.replace("eccentricity = [0.0, 0.0]", "eccentricity = [0.01, 0.0]").replace("ramp_time = 15.0", "ramp_time = 1.0")
+    out = tmp_path / "o"
+    p = flexbeam("run", str(write(tmp_path, text.replace("[simulation]", "[simulation]\nstep = 0.01"))), "--out", str(out))
+    assert p.returncode == 1
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"].startswith("stopped at t = ")
+    rows = list(csv.reader((out / "results.csv").open()))
+    assert 2 < len(rows) < 2002
