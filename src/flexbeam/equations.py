@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse.csgraph import connected_components
 
 from .integrals import ModalIntegrals
 
@@ -140,9 +139,13 @@ class MotionEquations:
         c_on = np.abs(features).max(axis=0) > 0.0
         coupling = (self.mass != 0) | (self.damping0 != 0) | (self.stiffness0 != 0)
         coupling |= np.any(self.damping[w_on] != 0, axis=0) | np.any(self.stiffness[c_on] != 0, axis=0)
-        forced = np.any(self.forcing[c_on] != 0, axis=0) | (initial != 0)
-        _, label = connected_components(coupling | coupling.T, directed=False)
-        return np.flatnonzero(np.isin(label, label[forced]))
+        coupling |= coupling.T
+        reached = np.any(self.forcing[c_on] != 0, axis=0) | (initial != 0)
+        while True:  # grow the set of coordinates coupled to a forced one until it is closed
+            grown = reached | coupling[:, reached].any(axis=1)
+            if (grown == reached).all():
+                return np.flatnonzero(reached)
+            reached = grown
 
     def select(self, keep: np.ndarray) -> "MotionEquations":
         """The equations of the coordinates `keep` only."""

@@ -75,12 +75,16 @@ def _features(motion: PrescribedMotion, t: np.ndarray):
     return kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O)
 
 
-def step_grid(t_end: float, h: float, breakpoints: tuple[float, ...]) -> np.ndarray:
-    """Times 0 = t_0 < ... < t_N = t_end with steps <= h that fall on every breakpoint inside."""
+def step_grid(t_end: float, h: float, breakpoints: tuple[float, ...], refine: int = 1) -> np.ndarray:
+    """Times 0 = t_0 < ... < t_N = t_end with steps <= h / refine that fall on every breakpoint inside.
+
+    Each segment between breakpoints gets refine * ceil(length / h) equal steps, so the grid of
+    refine = 2 contains the grid of refine = 1 (its even nodes).
+    """
     edges = [0.0] + [b for b in breakpoints if 0.0 < b < t_end] + [t_end]
     pieces = []
     for a, b in zip(edges[:-1], edges[1:]):
-        n = max(1, int(np.ceil((b - a) / h - 1e-9)))
+        n = refine * max(1, int(np.ceil((b - a) / h - 1e-9)))
         pieces.append(np.linspace(a, b, n + 1)[:-1])
     return np.concatenate(pieces + [[t_end]])
 
@@ -93,96 +97,103 @@ def _alpha_parameters(rho_inf: float):
     return am, af, gamma, beta
 
 
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float, chunk: int = 256):
+def _step_maps(eqs: MotionEquations, h: np.ndarray, omega, features, rho_inf: float) -> np.ndarray:
+    """Affine generalized-alpha step maps in homogeneous form, shape (N, 3n + 1, 3n + 1).
+
+    With z = (d, v, a, 1): z_{n+1} = T_n z_n. Coefficients are taken at t_{n+1-alpha_f}; steps
+    with the same motion state and step (constant-rate or resting stretches) share one inverse.
+    """
+    n, M = eqs.size, eqs.mass
+    am, af, gamma, beta = _alpha_parameters(rho_inf)
+    key = np.column_stack([h, omega, features])
+    new = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
+    first = np.flatnonzero(new)
+    group = np.cumsum(new) - 1
+    C, K, f = eqs.coefficients(omega[first], features[first])
+    hs = h[first][:, None, None]
+    S = (1 - am) * M + (1 - af) * gamma * hs * C + (1 - af) * beta * hs**2 * K
+    # a_{n+1} = S^{-1} (f - P z): P = [K, C + (1-af) h K, am M + (1-af) h (1-gamma) C + (1-af) h^2 (1/2-beta) K]
+    rhs = np.concatenate(
+        [-K, -(C + (1 - af) * hs * K), -(am * M + (1 - af) * hs * (1 - gamma) * C + (1 - af) * hs**2 * (0.5 - beta) * K),
+         f[:, :, None]], axis=2)
+    Sinv = np.linalg.inv(S)[group]
+    hh = h[:, None, None]
+    # rows of T for d, v, a: the new acceleration Q z enters d with beta h^2, v with gamma h, a with 1
+    weighted = np.concatenate([beta * hh**2 * Sinv, gamma * hh * Sinv, Sinv], axis=1)  # (N, 3n, n)
+    T = np.zeros((len(h), 3 * n + 1, 3 * n + 1))
+    np.matmul(weighted, rhs[group], out=T[:, : 3 * n])
+    i = np.arange(n)
+    T[:, i, i] += 1.0
+    T[:, i, n + i] += h[:, None]
+    T[:, i, 2 * n + i] += (0.5 - beta) * h[:, None] ** 2
+    T[:, n + i, n + i] += 1.0
+    T[:, n + i, 2 * n + i] += (1 - gamma) * h[:, None]
+    T[:, -1, -1] = 1.0
+    return T
+
+
+def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float, chunk: int = 512):
     """Generalized-alpha on the given grid; returns (d, v, steps_done, message)."""
     n = eqs.size
-    M = eqs.mass
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
+    _, af, _, _ = _alpha_parameters(rho_inf)
     h = np.diff(grid)
-    t_mid = grid[:-1] + (1.0 - af) * h
-    om0, c0 = _features(motion, grid[:1])
-    C0, K0, f0 = eqs.coefficients(om0, c0)
-    a0 = np.linalg.solve(M, f0[0] - C0[0] @ v0 - K0[0] @ d0)
-    z = np.concatenate([d0, v0, a0])
-    out = np.empty((len(grid), 3 * n))
-    out[0] = z
+    omega, features = _features(motion, np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
+    C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
+    a0 = np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)
+    out = np.empty((len(grid), 3 * n + 1))
+    out[0] = np.concatenate([d0, v0, a0, [1.0]])
     for start in range(0, len(h), chunk):
-        sl = slice(start, min(start + chunk, len(h)))
-        hs = h[sl][:, None, None]
-        om, c = _features(motion, t_mid[sl])
-        C, K, f = eqs.coefficients(om, c)
-        # steps with the same motion state and step (constant-rate or resting stretches) share one solve
-        key = np.concatenate([hs[:, :, 0], om, c], axis=1)
-        _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-        u = first
-        hu = hs[u]
-        S = (1 - am) * M + (1 - af) * gamma * hu * C[u] + (1 - af) * beta * hu**2 * K[u]
-        P = np.concatenate(
-            [K[u], C[u] + (1 - af) * hu * K[u], am * M + (1 - af) * hu * (1 - gamma) * C[u] + (1 - af) * hu**2 * (0.5 - beta) * K[u]],
-            axis=2,
-        )
-        Q = (np.linalg.inv(S) @ P)[inverse.ravel()]
-        g = np.linalg.solve(S, f[u][:, :, None])[inverse.ravel(), :, 0]
-        # z_{n+1} = T z_n + b, T = [[I, hI, h^2(1/2-beta)I], [0, I, h(1-gamma)I], [0, 0, 0]] - [h^2 beta; h gamma; 1] Q
-        T = np.empty((len(hs), 3 * n, 3 * n))
-        np.multiply(-beta * hs**2, Q, out=T[:, :n])
-        np.multiply(-gamma * hs, Q, out=T[:, n : 2 * n])
-        np.negative(Q, out=T[:, 2 * n :])
-        diag = np.arange(n)
-        T[:, diag, diag] += 1.0
-        T[:, diag, n + diag] += hs[:, :, 0]
-        T[:, diag, 2 * n + diag] += (0.5 - beta) * hs[:, :, 0] ** 2
-        T[:, n + diag, n + diag] += 1.0
-        T[:, n + diag, 2 * n + diag] += (1 - gamma) * hs[:, :, 0]
-        b = np.concatenate([beta * hs[:, :, 0] ** 2 * g, gamma * hs[:, :, 0] * g, g], axis=1)
-        for k in range(len(hs)):
-            z = T[k] @ z + b[k]
-            out[start + k + 1] = z
-        if not np.all(np.isfinite(out[sl.stop])):
-            bad = start + int(np.argmax(~np.all(np.isfinite(out[start + 1 : sl.stop + 1]), axis=1)))
+        stop = min(start + chunk, len(h))
+        T = _step_maps(eqs, h[start:stop], omega[1 + start : 1 + stop], features[1 + start : 1 + stop], rho_inf)
+        for k in range(stop - start):
+            np.matmul(T[k], out[start + k], out=out[start + k + 1])
+        finite = np.isfinite(out[start + 1 : stop + 1]).all(axis=1)
+        if not finite.all():
+            bad = start + int(np.argmax(~finite))
             return out[: bad + 1, :n], out[: bad + 1, n : 2 * n], bad, f"non-finite state after t = {grid[bad]:.6g} s"
     return out[:, :n], out[:, n : 2 * n], len(h), ""
 
 
 def _interpolate(grid, d, v, t_out):
-    keep = t_out <= grid[len(d) - 1] + 1e-12
+    t = t_out[t_out <= grid[len(d) - 1] + 1e-12]
     if len(d) < 2:
         return t_out[:1], d[:1], v[:1]
     spline = CubicHermiteSpline(grid[: len(d)], d, v, axis=0)
-    t = t_out[keep]
     return t, spline(t), spline(t, 1)
 
 
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation."""
+    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation.
+
+    Step doubling compares the observed outputs of successive runs at the nodes of the coarser
+    grid, which the finer grid contains.
+    """
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
-    evaluations = 0
-    h = settings.step or min(settings.initial_step, t_end)
-    previous = None
-    for halving in range(settings.max_halvings + 1):
-        grid = step_grid(t_end, h, motion.breakpoints)
+    h0 = settings.step or min(settings.initial_step, t_end)
+    evaluations, previous, err = 0, None, None
+    for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
+        grid = step_grid(t_end, h0, motion.breakpoints, refine=2**halving)
         d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf)
         evaluations += steps + 1
-        t, di, vi = _interpolate(grid, d, v, t_out)
+        h = h0 / 2**halving
         if message:
+            t, di, vi = _interpolate(grid, d, v, t_out)
             return Solution(t, di, vi, -1, f"generalized_alpha with step {h:.4g} s: {message}", steps, evaluations, h)
         if settings.step:
-            return Solution(t, di, vi, 0, "fixed step", steps, evaluations, h)
-        y = observe(di)
+            return Solution(*_interpolate(grid, d, v, t_out), 0, "fixed step", steps, evaluations, h)
+        y = observe(d)
         if previous is not None:
             tol = settings.rtol * np.abs(y).max(axis=0) + settings.atol
             # The change from h to h/2 bounds the error of the h/2 solution when the error falls at
             # least as fast as h (it is 3 times the error for an asymptotic h^2): conservative.
-            err = float((np.abs(y - previous).max(axis=0) / tol).max())
+            err = float((np.abs(y[::2] - previous).max(axis=0) / tol).max())
             if err <= 1.0:
-                return Solution(t, di, vi, 0, "converged by step doubling", steps, evaluations, h, err)
+                return Solution(*_interpolate(grid, d, v, t_out), 0, "converged by step doubling", steps, evaluations, h, err)
         previous = y
-        h = h / 2.0
-    return Solution(
-        t, di, vi, -1, f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {2 * h:.4g} s)",
-        steps, evaluations, 2 * h, err,
-    )
+    return Solution(*_interpolate(grid, d, v, t_out), -1,
+                    f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {h:.4g} s)",
+                    steps, evaluations, h, err)
 
 
 def _scipy_method(name: str):
