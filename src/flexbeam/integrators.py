@@ -97,11 +97,13 @@ def _alpha_parameters(rho_inf: float):
     return am, af, gamma, beta
 
 
-def _step_maps(eqs: MotionEquations, h: np.ndarray, omega, features, rho_inf: float) -> np.ndarray:
-    """Affine generalized-alpha step maps in homogeneous form, shape (N, 3n + 1, 3n + 1).
+def _step_maps(eqs: MotionEquations, h: np.ndarray, omega, features, rho_inf: float, workspace: np.ndarray):
+    """Affine generalized-alpha step maps in homogeneous form.
 
-    With z = (d, v, a, 1): z_{n+1} = T_n z_n. Coefficients are taken at t_{n+1-alpha_f}; steps
-    with the same motion state and step (constant-rate or resting stretches) share one inverse.
+    With z = (d, v, a, 1): z_{n+1} = T[group[n]] z_n. Coefficients are taken at t_{n+1-alpha_f};
+    steps with the same motion state and step (constant-rate or resting stretches) share one map.
+    Returns (T, group) with T, a view of `workspace` (reused so that its memory is not faulted in
+    again for every chunk), of shape (U, 3n + 1, 3n + 1), U <= len(h) distinct maps.
     """
     n, M = eqs.size, eqs.mass
     am, af, gamma, beta = _alpha_parameters(rho_inf)
@@ -110,31 +112,36 @@ def _step_maps(eqs: MotionEquations, h: np.ndarray, omega, features, rho_inf: fl
     first = np.flatnonzero(new)
     group = np.cumsum(new) - 1
     C, K, f = eqs.coefficients(omega[first], features[first])
-    hs = h[first][:, None, None]
+    hu = h[first]
+    hs = hu[:, None, None]
     S = (1 - am) * M + (1 - af) * gamma * hs * C + (1 - af) * beta * hs**2 * K
-    # a_{n+1} = S^{-1} (f - P z): P = [K, C + (1-af) h K, am M + (1-af) h (1-gamma) C + (1-af) h^2 (1/2-beta) K]
+    # a_{n+1} = Q z_n = S^{-1} (f - P z_n), P = [K, C + (1-af) h K, am M + (1-af) h (1-gamma) C + (1-af) h^2 (1/2-beta) K]
     rhs = np.concatenate(
         [-K, -(C + (1 - af) * hs * K), -(am * M + (1 - af) * hs * (1 - gamma) * C + (1 - af) * hs**2 * (0.5 - beta) * K),
          f[:, :, None]], axis=2)
-    Sinv = np.linalg.inv(S)[group]
-    hh = h[:, None, None]
-    # rows of T for d, v, a: the new acceleration Q z enters d with beta h^2, v with gamma h, a with 1
-    weighted = np.concatenate([beta * hh**2 * Sinv, gamma * hh * Sinv, Sinv], axis=1)  # (N, 3n, n)
-    T = np.zeros((len(h), 3 * n + 1, 3 * n + 1))
-    np.matmul(weighted, rhs[group], out=T[:, : 3 * n])
+    Q = np.linalg.inv(S) @ rhs  # (U, n, 3n + 1)
+    # rows of T for d, v, a: the new acceleration enters d with beta h^2, v with gamma h, a with 1
+    T = workspace[: len(hu)]
+    T.fill(0.0)
+    T[:, :n] = beta * hs**2 * Q
+    T[:, n : 2 * n] = gamma * hs * Q
+    T[:, 2 * n : 3 * n] = Q
     i = np.arange(n)
     T[:, i, i] += 1.0
-    T[:, i, n + i] += h[:, None]
-    T[:, i, 2 * n + i] += (0.5 - beta) * h[:, None] ** 2
+    T[:, i, n + i] += hu[:, None]
+    T[:, i, 2 * n + i] += (0.5 - beta) * hu[:, None] ** 2
     T[:, n + i, n + i] += 1.0
-    T[:, n + i, 2 * n + i] += (1 - gamma) * h[:, None]
+    T[:, n + i, 2 * n + i] += (1 - gamma) * hu[:, None]
     T[:, -1, -1] = 1.0
-    return T
+    return T, group
 
 
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float, chunk: int = 512):
-    """Generalized-alpha on the given grid; returns (d, v, steps_done, message)."""
-    n = eqs.size
+def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float, workspace: np.ndarray):
+    """Generalized-alpha on the given grid; returns (d, v, steps_done, message).
+
+    workspace: (chunk, 3n + 1, 3n + 1) buffer for the step maps of `chunk` steps at a time.
+    """
+    n, chunk = eqs.size, len(workspace)
     _, af, _, _ = _alpha_parameters(rho_inf)
     h = np.diff(grid)
     omega, features = _features(motion, np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
@@ -144,9 +151,9 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     out[0] = np.concatenate([d0, v0, a0, [1.0]])
     for start in range(0, len(h), chunk):
         stop = min(start + chunk, len(h))
-        T = _step_maps(eqs, h[start:stop], omega[1 + start : 1 + stop], features[1 + start : 1 + stop], rho_inf)
-        for k in range(stop - start):
-            np.matmul(T[k], out[start + k], out=out[start + k + 1])
+        T, group = _step_maps(eqs, h[start:stop], omega[1 + start : 1 + stop], features[1 + start : 1 + stop], rho_inf, workspace)
+        for k, g in enumerate(group.tolist(), start):
+            np.matmul(T[g], out[k], out=out[k + 1])
         finite = np.isfinite(out[start + 1 : stop + 1]).all(axis=1)
         if not finite.all():
             bad = start + int(np.argmax(~finite))
@@ -172,9 +179,10 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
     observe = settings.observe or (lambda d: d)
     h0 = settings.step or min(settings.initial_step, t_end)
     evaluations, previous, err = 0, None, None
+    workspace = np.empty((128, 3 * eqs.size + 1, 3 * eqs.size + 1))
     for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
         grid = step_grid(t_end, h0, motion.breakpoints, refine=2**halving)
-        d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf)
+        d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, workspace)
         evaluations += steps + 1
         h = h0 / 2**halving
         if message:
