@@ -1,5 +1,6 @@
 """Constraint handling: elimination is exact, Baumgarte agrees with it and keeps the drift small."""
 import numpy as np
+import pytest
 
 from conftest import build
 from flexbeam import Settings, simulate
@@ -16,19 +17,27 @@ def test_cantilever_has_the_12_constraints_of_the_seed():
     assert len(build().constraints.names) == 6
 
 
-def test_baumgarte_agrees_with_elimination():
+@pytest.mark.parametrize("natural", ["natural", "constrained"])
+def test_baumgarte_agrees_with_elimination(natural):
+    """Linear constant constraints from rest: Baumgarte keeps Phi = 0 and the answers agree (measured 1e-12)."""
     settings = Settings(step=0.01)
-    exact = simulate(build(natural_conditions="constrained"), 20.0, 0.05, settings=settings)
-    for method in ("generalized_alpha",):
-        stab = simulate(build(natural_conditions="constrained", constraint_method="baumgarte"), 20.0, 0.05,
-                        method=method, settings=settings)
-        peak = np.abs(exact.tip).max(axis=0)
-        assert np.abs(stab.tip[:, :2] - exact.tip[:, :2]).max(axis=0).max() < 1e-6 * peak[:2].max() * 1e3
-        assert stab.constraint_residual.max() < 1e-6
+    exact = simulate(build(natural_conditions=natural), 20.0, 0.05, settings=settings)
+    stab = simulate(build(natural_conditions=natural, constraint_method="baumgarte"), 20.0, 0.05, settings=settings)
+    peak = np.abs(exact.tip[:, :2]).max(axis=0)
+    assert (np.abs(stab.tip[:, :2] - exact.tip[:, :2]).max(axis=0) < 1e-9 * peak).all()
+    assert stab.constraint_residual.max() < 1e-12
 
 
-def test_scipy_methods_agree_with_generalized_alpha():
-    ref = simulate(build(lateral=3, torsion=0), 20.0, 0.1, settings=Settings(step=0.005))
-    r = simulate(build(lateral=3, torsion=0), 20.0, 0.1, method="Radau", settings=Settings(rtol=1e-8, atol=1e-10))
+@pytest.mark.parametrize("method", ["Radau", "BDF", "RK45", "DOP853"])
+def test_scipy_methods_agree_with_generalized_alpha(method):
+    """Implicit and explicit SciPy methods on a non-stiff (inextensible, torsion-free) spin-up."""
+    model = build(axial=0, lateral=2, torsion=0)
+    ref = simulate(model, 20.0, 0.1, settings=Settings(step=0.002))
+    r = simulate(model, 20.0, 0.1, method=method, settings=Settings(rtol=1e-7, atol=1e-9))
     assert r.ok
-    assert np.abs(r.tip[:, 1] - ref.tip[:, 1]).max() < 2e-3 * np.abs(ref.tip[:, 1]).max()
+    assert np.abs(r.tip[:, 1] - ref.tip[:, 1]).max() < 1e-3 * np.abs(ref.tip[:, 1]).max()
+
+
+def test_unknown_method_is_refused_with_the_valid_names():
+    with pytest.raises(ValueError, match="generalized_alpha"):
+        simulate(build(), 1.0, 0.1, method="Euler")

@@ -57,7 +57,7 @@ class Settings:
     atol: absolute tolerance of the observed outputs (m or rad);
     step: fixed step of generalized_alpha (s), None = chosen by step doubling;
     rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
-    initial_step: first step tried by step doubling (s);
+    initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;
     observe: maps coordinates (nt, n) to the observed outputs (nt, k) used for error control.
     """
 
@@ -65,7 +65,7 @@ class Settings:
     atol: float = 1e-6
     step: float | None = None
     rho_inf: float = 0.8
-    initial_step: float = 0.1
+    initial_step: float | None = None
     max_halvings: int = 8
     observe: Callable[[np.ndarray], np.ndarray] | None = None
 
@@ -177,7 +177,7 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
     """
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
-    h0 = settings.step or min(settings.initial_step, t_end)
+    h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
     evaluations, previous, err = 0, None, None
     workspace = np.empty((128, 3 * eqs.size + 1, 3 * eqs.size + 1))
     for halving in range(settings.max_halvings + 1 if settings.step is None else 1):

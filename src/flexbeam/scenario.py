@@ -79,10 +79,10 @@ class _Reader:
             if key not in allowed:
                 self.problems.append(f"{where}.{key} is not a known key (expected one of: {', '.join(allowed)})")
 
-    def number(self, table: dict, key: str, where: str, default=None, positive=False, nonneg=False, required=True):
+    def number(self, table: dict, key: str, where: str, default=None, positive=False, nonneg=False, needed_because=""):
         if key not in table:
-            if default is None and required:
-                self.problems.append(f"{where}.{key} is missing (expected a number)")
+            if default is None:
+                self.problems.append(f"{where}.{key} is missing (expected a number{needed_because})")
             return default
         value = table[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -241,9 +241,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
     beam = {k: r.number(beam_t, k, "beam", positive=True) for k in ("length", "mass_per_length", "area", "youngs_modulus", "I2", "I3")}
     for key in ("shear_modulus", "torsion_constant"):
         if torsion_on or key in beam_t:
-            beam[key] = r.number(beam_t, key, "beam", positive=True)
-            if key not in beam_t:
-                r.problems[-1] += " (needed when modes.torsion > 0)"
+            beam[key] = r.number(beam_t, key, "beam", positive=True, needed_because=" > 0, needed when modes.torsion > 0")
         else:
             beam[key] = 0.0
     beam["eccentricity"] = r.vector(beam_t, "eccentricity", "beam", 2, default=[0.0, 0.0])
@@ -312,14 +310,5 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         baumgarte_alpha=sim["baumgarte_alpha"],
         baumgarte_beta=sim["baumgarte_beta"],
     )
-    settings = Settings(rtol=sim["rtol"], atol=sim["atol"], step=sim.get("step"), rho_inf=sim["rho_inf"],
-                        initial_step=initial_step(model, t_end))
+    settings = Settings(rtol=sim["rtol"], atol=sim["atol"], step=sim.get("step"), rho_inf=sim["rho_inf"])
     return Scenario(model, t_end, output_step, sim["method"], settings, understood, label)
-
-
-def initial_step(model: Model, t_end: float) -> float:
-    """First step tried by step doubling: 1/16 of the period of the lowest flexible mode, at most t_end/100."""
-    lowest = model.natural_frequencies()
-    lowest = lowest[lowest > 1e-9]
-    period = 2 * math.pi / lowest[0] if len(lowest) else t_end
-    return min(period / 16.0, t_end / 100.0)

@@ -40,12 +40,22 @@ def output_times(t_end: float, output_step: float) -> np.ndarray:
     return t if abs(t[-1] - t_end) <= 1e-9 * t_end else np.append(t, t_end)
 
 
+def initial_step(model: Model, t_end: float) -> float:
+    """First step tried by step doubling (s): 1/16 of the period of the lowest flexible mode, at most t_end/100."""
+    w = model.natural_frequencies()
+    w = w[w > 1e-9 * w.max()] if w.size else w
+    period = 2 * np.pi / w[0] if len(w) else t_end
+    return min(period / 16.0, t_end / 100.0)
+
+
 def simulate(model: Model, t_end: float, output_step: float, method: str = "generalized_alpha",
              settings: Settings | None = None) -> Result:
     """Integrate the model from rest (q = q' = 0) over [0, t_end] s, output every output_step s."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     settings = settings or Settings()
+    if settings.initial_step is None:
+        settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
     kin = model.motion.kinematics(t_out)
