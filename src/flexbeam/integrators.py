@@ -22,8 +22,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicHermiteSpline
 
 from .equations import MotionEquations, motion_features
 from .motion import PrescribedMotion
@@ -162,11 +160,23 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
 
 
 def _interpolate(grid, d, v, t_out):
-    t = t_out[t_out <= grid[len(d) - 1] + 1e-12]
-    if len(d) < 2:
+    """d and v at the output times by cubic Hermite interpolation of (d, v) at the grid nodes.
+
+    Written out rather than taken from scipy.interpolate, whose import alone costs 0.4 s of the
+    start-up of every run. Interpolation error O(h^4) in d, O(h^3) in v.
+    """
+    last = len(d) - 1
+    t = t_out[t_out <= grid[last] + 1e-12]
+    if last < 1:
         return t_out[:1], d[:1], v[:1]
-    spline = CubicHermiteSpline(grid[: len(d)], d, v, axis=0)
-    return t, spline(t), spline(t, 1)
+    i = np.clip(np.searchsorted(grid[: last + 1], t, side="right") - 1, 0, last - 1)
+    h = (grid[i + 1] - grid[i])[:, None]
+    s = (t - grid[i])[:, None] / h
+    d0, d1, v0, v1 = d[i], d[i + 1], v[i] * h, v[i + 1] * h
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    value = h00 * d0 + h10 * v0 + h01 * d1 + h11 * v1
+    slope = ((6 * s**2 - 6 * s) * (d0 - d1) + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1) / h
+    return t, value, slope
 
 
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
@@ -221,6 +231,8 @@ def _scipy_method(name: str):
         def jac(t, y):
             C, K, _ = parts(t)
             return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+
+        from scipy.integrate import solve_ivp  # imported here: it costs 0.6 s of start-up to every run otherwise
 
         extra = {"jac": jac} if name in ("Radau", "BDF", "LSODA") else {}
         scale = settings.atol * np.ones(2 * n)

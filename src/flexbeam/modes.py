@@ -18,17 +18,19 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 @lru_cache(maxsize=None)
 def clamped_clamped_roots(count: int) -> tuple[float, ...]:
-    """First `count` roots z = beta L of cos z cosh z = 1 (z > 0), dimensionless."""
-    roots = []
-    for n in range(1, count + 1):
-        centre = (n + 0.5) * np.pi
-        roots.append(brentq(lambda z: np.cos(z) - 1.0 / np.cosh(z), centre - 0.5, centre + 0.5, xtol=1e-15))
-    return tuple(roots)
+    """First `count` roots z = beta L of cos z cosh z = 1 (z > 0), dimensionless.
+
+    Newton's method on cos z - 1/cosh z from the asymptotic roots (n + 1/2) pi, which are within
+    0.02 of the roots and inside their basins; 30 iterations reach round-off.
+    """
+    z = (np.arange(1, count + 1) + 0.5) * np.pi
+    for _ in range(30):
+        z = z - (np.cos(z) - 1.0 / np.cosh(z)) / (-np.sin(z) + np.tanh(z) / np.cosh(z))
+    return tuple(float(v) for v in z)
 
 
 def _clamped_clamped(xi: np.ndarray, z: float, derivative: int) -> np.ndarray:
