@@ -1,0 +1,80 @@
+"""The channel beam in 3D prescribed motion (validation.md V3) against independent Exudyn models.
+
+References (validation/README.md): a geometrically exact 3D beam (e3 = 0) and a chain of rigid
+segments with the mass offset from the spring axis (e3 = 0.0185 m), both converged.
+"""
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexbeam import simulate
+from flexbeam.scenario import builtin_text, parse
+
+REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"
+COLUMNS = ("tip_u1", "tip_u2", "tip_u3", "tip_theta1")
+
+
+def channel(e3: float, **beam):
+    text = builtin_text("channel3d").replace("eccentricity = [0.0, 0.0185]", f"eccentricity = [0.0, {e3}]")
+    raw = tomllib.loads(text)
+    raw["beam"].update(beam)
+    sc = parse(raw)
+    return sc.model, simulate(sc.model, sc.t_end, 0.05, settings=sc.settings)
+
+
+def reference(name):
+    path = REFERENCE / f"{name}.csv"
+    if not path.exists():
+        pytest.skip(f"{path.name} not generated (validation/exudyn_models)")
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def errors_of_peak(result, ref):
+    """Max |flexbeam - reference| over the history per tip output, as a fraction of the reference's peak."""
+    out = {}
+    for i, c in enumerate(COLUMNS):
+        got = np.interp(ref["t"], result.t, result.tip[:, i])
+        out[c] = np.abs(got - ref[c]).max() / np.abs(ref[c]).max()
+    return out
+
+
+def test_symmetric_section_twists_only_by_its_rotatory_inertia():
+    """e = 0: the linear twist is driven only by the section's inertia torque T0 = J1 omega_dot_1
+    + (J3 - J2) omega_2 omega_3, uniform along the beam; the torsion mode (about 28 rad/s) is fast
+    against the motion, so the twist is the static one of a distributed torque -T0:
+    theta1(L) = -T0 L^2 / (2 G K'). The estimate leaves out the (linear) coupling of the twist with the
+    bending slopes through the rotatory inertia (K_Gamma and gyroscopic terms): measured 11 % of peak."""
+    model, r = channel(0.0)
+    beam, kin = model.beam, model.motion.kinematics(r.t)
+    J = np.array(beam.section_inertia)
+    T0 = J[0] * kin.omega_dot[:, 0] + (J[2] - J[1]) * kin.omega[:, 1] * kin.omega[:, 2]
+    static = -T0 * beam.length**2 / (2 * beam.torsional_stiffness)
+    assert np.abs(r.tip[:, 3] - static).max() < 0.15 * np.abs(static).max()
+    assert np.corrcoef(r.tip[:, 3], static)[0, 1] > 0.99
+
+
+def test_bending_matches_geometrically_exact_beam():
+    """e3 = 0: in-plane bending and axial displacement within the 2 % bar (measured 0.6 % and 1.8 %)."""
+    _, r = channel(0.0)
+    err = errors_of_peak(r, reference("channel3d_e0"))
+    assert err["tip_u2"] < 0.02 and err["tip_u1"] < 0.02
+
+
+def test_reference_twist_is_the_second_order_bending_torsion_coupling():
+    """The geometrically exact beam twists although e = 0: E (I2 - I3) u2'' u3'' is a torque per length of
+    second degree in the deflection, outside every model linear in q. Its static effect computed from
+    flexbeam's own bending history, theta1(L) = int_0^L T(x) / (G K') dx with T(x) = int_x^L E (I2 - I3) u2'' u3'',
+    must reproduce the reference's twist (measured: within 6 % of its peak, correlation 0.9998)."""
+    model, r = channel(0.0)
+    ref = reference("channel3d_e0")
+    beam = model.beam
+    x = np.linspace(0.0, beam.length, 801)
+    dx = x[1] - x[0]
+    c2, c3 = r.q @ model.basis.field("u2", x, 2).T, r.q @ model.basis.field("u3", x, 2).T
+    torque = beam.youngs_modulus * (beam.I2 - beam.I3) * c2 * c3
+    internal = np.cumsum(torque[:, ::-1], axis=1)[:, ::-1] * dx
+    estimate = internal.sum(axis=1) * dx / beam.torsional_stiffness
+    got = np.interp(ref["t"], r.t, estimate)
+    assert np.abs(got - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
