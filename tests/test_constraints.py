@@ -41,3 +41,19 @@ def test_scipy_methods_agree_with_generalized_alpha(method):
 def test_unknown_method_is_refused_with_the_valid_names():
     with pytest.raises(ValueError, match="generalized_alpha"):
         simulate(build(), 1.0, 0.1, method="Euler")
+
+
+def test_baumgarte_drives_a_violation_to_zero_at_its_rate():
+    """Phi'' + 2 alpha Phi' + beta^2 Phi = 0 with alpha = beta = 10 1/s is critically damped:
+    Phi(t) = Phi(0) (1 + 10 t) e^{-10 t} for a start at rest, for every constraint row."""
+    from flexbeam.integrators import generalized_alpha
+
+    from conftest import at_rest
+
+    model = build(natural_conditions="constrained", constraint_method="baumgarte", motion=at_rest())
+    q0 = np.random.default_rng(1).normal(scale=1e-3, size=model.basis.size)
+    t = np.linspace(0.0, 1.0, 11)
+    sol = generalized_alpha(model.equations, model.motion, t, q0, np.zeros_like(q0), Settings(step=1e-3, rho_inf=1.0))
+    phi = sol.d @ model.constraints.matrix.T
+    expected = np.outer((1 + 10 * t) * np.exp(-10 * t), model.constraints.matrix @ q0)
+    assert np.abs(phi - expected).max() < 1e-5 * np.abs(phi[0]).max()
