@@ -58,7 +58,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
         settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
-    kin = model.motion.kinematics(t_out)
+    kin = model.motion.kinematics(np.union1d(t_out, 0.5 * (t_out[1:] + t_out[:-1])))  # samples for `excited`
     zero = np.zeros(model.equations.size)
     keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), zero)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
