@@ -69,12 +69,29 @@ def test_reference_twist_is_the_second_order_bending_torsion_coupling():
     must reproduce the reference's twist (measured: within 6 % of its peak, correlation 0.9998)."""
     model, r = channel(0.0)
     ref = reference("channel3d_e0")
+    estimate = second_order_twist(model, r)
+    got = np.interp(ref["t"], r.t, estimate)
+    assert np.abs(got - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
+
+
+def second_order_twist(model, result):
+    """Static tip twist (rad) of the second-degree torque E (I2 - I3) u2'' u3'' along the beam, from a run's bending."""
     beam = model.beam
     x = np.linspace(0.0, beam.length, 801)
     dx = x[1] - x[0]
-    c2, c3 = r.q @ model.basis.field("u2", x, 2).T, r.q @ model.basis.field("u3", x, 2).T
+    c2, c3 = result.q @ model.basis.field("u2", x, 2).T, result.q @ model.basis.field("u3", x, 2).T
     torque = beam.youngs_modulus * (beam.I2 - beam.I3) * c2 * c3
-    internal = np.cumsum(torque[:, ::-1], axis=1)[:, ::-1] * dx
-    estimate = internal.sum(axis=1) * dx / beam.torsional_stiffness
-    got = np.interp(ref["t"], r.t, estimate)
-    assert np.abs(got - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
+    internal = np.cumsum(torque[:, ::-1], axis=1)[:, ::-1] * dx  # T(x) = int_x^L torque
+    return internal.sum(axis=1) * dx / beam.torsional_stiffness
+
+
+def test_eccentric_channel_against_rigid_segment_chain():
+    """e3 = 0.0185 m: the twist-bending coupling of the eccentricity. flexbeam's (linear) twist plus the
+    second-order twist of the previous test reproduces the segment chain's twist within 5 % of its peak
+    (measured 1.9 %; flexbeam's linear twist alone is 17.7 % off), and u2 is within the 2 % bar."""
+    model, r = channel(0.0185)
+    ref = reference("channel3d_e3")
+    err = errors_of_peak(r, ref)
+    assert err["tip_u2"] < 0.02
+    total = np.interp(ref["t"], r.t, r.tip[:, 3] + second_order_twist(model, r))
+    assert np.abs(total - ref["tip_theta1"]).max() < 0.05 * np.abs(ref["tip_theta1"]).max()
