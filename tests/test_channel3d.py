@@ -66,23 +66,13 @@ def test_reference_twist_is_the_second_order_bending_torsion_coupling():
     """The geometrically exact beam twists although e = 0: E (I2 - I3) u2'' u3'' is a torque per length of
     second degree in the deflection, outside every model linear in q. Its static effect computed from
     flexbeam's own bending history, theta1(L) = int_0^L T(x) / (G K') dx with T(x) = int_x^L E (I2 - I3) u2'' u3'',
+    = E (I2 - I3) / (G K') int_0^L x u2'' u3'' dx (the run.json diagnostic neglected_second_order_twist_rad),
     must reproduce the reference's twist (measured: within 6 % of its peak, correlation 0.9998)."""
     model, r = channel(0.0)
     ref = reference("channel3d_e0")
-    estimate = second_order_twist(model, r)
+    estimate = model.second_order_twist(r.q)
     got = np.interp(ref["t"], r.t, estimate)
     assert np.abs(got - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
-
-
-def second_order_twist(model, result):
-    """Static tip twist (rad) of the second-degree torque E (I2 - I3) u2'' u3'' along the beam, from a run's bending."""
-    beam = model.beam
-    x = np.linspace(0.0, beam.length, 801)
-    dx = x[1] - x[0]
-    c2, c3 = result.q @ model.basis.field("u2", x, 2).T, result.q @ model.basis.field("u3", x, 2).T
-    torque = beam.youngs_modulus * (beam.I2 - beam.I3) * c2 * c3
-    internal = np.cumsum(torque[:, ::-1], axis=1)[:, ::-1] * dx  # T(x) = int_x^L torque
-    return internal.sum(axis=1) * dx / beam.torsional_stiffness
 
 
 def test_eccentric_channel_against_rigid_segment_chain():
@@ -93,5 +83,5 @@ def test_eccentric_channel_against_rigid_segment_chain():
     ref = reference("channel3d_e3")
     err = errors_of_peak(r, ref)
     assert err["tip_u2"] < 0.02
-    total = np.interp(ref["t"], r.t, r.tip[:, 3] + second_order_twist(model, r))
+    total = np.interp(ref["t"], r.t, r.tip[:, 3] + model.second_order_twist(r.q))
     assert np.abs(total - ref["tip_theta1"]).max() < 0.05 * np.abs(ref["tip_theta1"]).max()

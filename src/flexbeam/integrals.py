@@ -31,6 +31,8 @@ class ModalIntegrals:
     H0, H1: (3, nu, nu), int rho R2_c dx and int rho x R2_c dx.
     J: (3,), section rotatory inertia per length (J1, J2, J3), kg m.
     eccentricity: (3,), r0 offset (0, e2, e3), m.
+    biaxial_bending: (nu, nu), int x Phi_2''^T Phi_3'' dx, 1/m: for the second-order twist
+        diagnostic (docs/derivation.md eq. 8.1), not part of the equations of motion.
     """
 
     mass: np.ndarray
@@ -44,6 +46,7 @@ class ModalIntegrals:
     H1: np.ndarray
     J: np.ndarray
     eccentricity: np.ndarray
+    biaxial_bending: np.ndarray
 
 
 def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray):
@@ -103,4 +106,6 @@ def build_integrals(basis: ModalBasis, beam: Beam) -> ModalIntegrals:
     for name, k, der in (("s", beam.axial_stiffness, 1), ("u2", EI3, 2), ("u3", EI2, 2), ("theta1", beam.torsional_stiffness, 1)):
         phi = basis.field(name, x, der)
         stiffness += k * (phi.T * w) @ phi  # eq. 2.8
-    return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]))
+    c2, c3 = basis.field("u2", x, 2), basis.field("u3", x, 2)
+    biaxial = (c2.T * (x * w)) @ c3  # eq. 8.1
+    return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]), biaxial)

@@ -76,6 +76,17 @@ class Model:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
         return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length))
 
+    def second_order_twist(self, q: np.ndarray) -> np.ndarray | None:
+        """Static tip twist (rad) that the neglected torque E (I2 - I3) u2'' u3'' would cause, per row of q.
+
+        A diagnostic of what the linear model leaves out (docs/derivation.md eq. 8.1): it is large for
+        open sections with I2 != I3 bending in both planes. None without a twist family.
+        """
+        if "theta1" not in self.basis.slices:
+            return None
+        b = self.beam
+        return b.youngs_modulus * (b.I2 - b.I3) / b.torsional_stiffness * ((q @ self.integrals.biaxial_bending) * q).sum(axis=1)
+
     def natural_frequencies(self) -> np.ndarray:
         """Frequencies (rad/s) of the constrained beam with the base at rest, ascending.
 
