@@ -11,10 +11,11 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import click  # noqa: E402
-import numpy as np  # noqa: E402
 
 from . import __version__  # noqa: E402
+from .io import run_record, write_results  # noqa: E402
 from .scenario import ScenarioError, builtin_description, builtin_names, load, parse  # noqa: E402
+from .simulation import simulate  # noqa: E402
 
 
 @click.group()
@@ -32,9 +33,6 @@ def run(scenario: str, out: Path | None):
 
     Built-in scenarios: see `flexbeam scenarios`.
     """
-    from .io import write_results
-    from .simulation import simulate
-
     start = time.perf_counter()
     try:
         raw, label = load(scenario)
@@ -44,22 +42,7 @@ def run(scenario: str, out: Path | None):
         sys.exit(2)
     out = out or Path("results") / Path(scenario).stem
     result = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
-    twist = sc.model.second_order_twist(result.q)
-    info = {
-        "flexbeam_version": __version__,
-        "scenario_source": label,
-        "scenario": sc.understood,
-        "status": result.status,
-        "solver": result.stats,
-        "diagnostics": {
-            "max_constraint_residual": float(result.constraint_residual.max()) if len(result.t) else None,
-            "natural_frequencies_rad_s": [float(w) for w in sc.model.natural_frequencies()[:6]],
-            "max_tip_theta1_rad": float(np.abs(result.tip[:, 3]).max()) if len(result.t) else None,
-            "neglected_second_order_twist_rad": None if twist is None or not len(twist) else float(np.abs(twist).max()),
-        },
-        "wall_time": time.perf_counter() - start,
-        "units": "SI: t s; tip_u1, tip_u2, tip_u3 m (base frame a1, a2, a3); tip_theta1 rad",
-    }
+    info = run_record(sc, result, __version__, time.perf_counter() - start)
     write_results(out, result, info)
     if not result.ok:
         click.echo(f"error: {result.status}; {len(result.t)} rows written to {out}", err=True)

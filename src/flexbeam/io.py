@@ -28,6 +28,27 @@ def results_table(result: Result) -> tuple[tuple[str, ...], np.ndarray]:
     return RESULT_COLUMNS, data
 
 
+def run_record(scenario, result: Result, version: str, wall_time: float) -> dict:
+    """The content of run.json: the scenario as understood, status, solver statistics, diagnostics."""
+    model, n = scenario.model, len(result.t)
+    twist = model.second_order_twist(result.q)
+    return {
+        "flexbeam_version": version,
+        "scenario_source": scenario.label,
+        "scenario": scenario.understood,
+        "status": result.status,
+        "solver": result.stats,
+        "diagnostics": {
+            "max_constraint_residual": float(result.constraint_residual.max()) if n else None,
+            "natural_frequencies_rad_s": [float(w) for w in model.natural_frequencies()[:6]],
+            "max_tip_theta1_rad": float(np.abs(result.tip[:, 3]).max()) if n else None,
+            "neglected_second_order_twist_rad": float(np.abs(twist).max()) if twist is not None and n else None,
+        },
+        "wall_time": wall_time,
+        "units": "SI: t s; tip_u1, tip_u2, tip_u3 m (base frame a1, a2, a3); tip_theta1 rad",
+    }
+
+
 def write_results(folder: Path, result: Result, run_info: dict) -> None:
     """Write folder/results.csv and folder/run.json."""
     folder.mkdir(parents=True, exist_ok=True)
