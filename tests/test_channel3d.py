@@ -17,9 +17,8 @@ COLUMNS = ("tip_u1", "tip_u2", "tip_u3", "tip_theta1")
 
 
 def channel(e3: float, **beam):
-    text = builtin_text("channel3d").replace("eccentricity = [0.0, 0.0185]", f"eccentricity = [0.0, {e3}]")
-    raw = tomllib.loads(text)
-    raw["beam"].update(beam)
+    raw = tomllib.loads(builtin_text("channel3d"))
+    raw["beam"].update(eccentricity=[0.0, e3], **beam)
     sc = parse(raw)
     return sc.model, simulate(sc.model, sc.t_end, 0.05, settings=sc.settings)
 
@@ -85,3 +84,19 @@ def test_eccentric_channel_against_rigid_segment_chain():
     assert err["tip_u2"] < 0.02
     total = np.interp(ref["t"], r.t, r.tip[:, 3] + model.second_order_twist(r.q))
     assert np.abs(total - ref["tip_theta1"]).max() < 0.05 * np.abs(ref["tip_theta1"]).max()
+
+
+@pytest.mark.parametrize("e3, name", [(0.0, "channel3d_e0_iso"), (0.0185, "channel3d_e3_iso")])
+def test_channel_with_equal_area_moments(e3, name):
+    """I3 = I2: the second-order coupling E (I2 - I3) u2'' u3'' vanishes, and the linear model must agree
+    with the nonlinear references on everything, the eccentric twist included (measured: u 0.2-0.4 %,
+    theta1 1.1 % of peak). With e3 = 0 what twist remains in the reference (2e-4 rad) is of higher order
+    and 0.2 % of the eccentric case's twist."""
+    model, r = channel(e3, I3=4.8746e-9)
+    ref = reference(name)
+    err = errors_of_peak(r, ref)
+    assert max(err["tip_u1"], err["tip_u2"], err["tip_u3"]) < 0.02
+    if e3:
+        assert err["tip_theta1"] < 0.02
+    else:
+        assert np.abs(ref["tip_theta1"]).max() < 1e-3 and np.abs(r.tip[:, 3]).max() < 1e-3
