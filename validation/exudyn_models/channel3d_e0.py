@@ -1,0 +1,98 @@
+"""channel3d with e2 = e3 = 0 (validation.md V3): Exudyn ObjectBeamGeometricallyExact (3D Simo-Reissner,
+with torsion), shear stiffness 10 x G A (shear deformation negligible: its share of the tip
+deflection is ~1.4e-5 even with 1 x G A).
+
+The base frame A is a rigid node (NodeRigidBodyRxyz) whose 6 coordinates are prescribed by coordinate
+constraints with user-function offsets: position o_A(t) and the Tait-Bryan xyz angles of
+R_A(t) = Rz(psi1) Ry(psi2) (extracted numerically). The beam root node is clamped to it by a generic
+joint with all 6 axes locked. Usage (from /work/main):
+  python validation/exudyn_models/channel3d_e0.py            # writes validation/reference/channel3d_e0.csv
+  python validation/exudyn_models/channel3d_e0.py --nel 32 --h 1e-3 --out '' --npy /tmp/x.npy  # convergence runs
+  python validation/exudyn_models/channel3d_e0.py --iso      # I3 = I2: writes validation/reference/channel3d_e0_iso.csv
+"""
+import argparse, os, sys, time, warnings
+warnings.filterwarnings('ignore', category=DeprecationWarning)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import numpy as np
+import exudyn as exu
+from exudyn.itemInterface import *
+from channel3d_common import *
+
+
+
+def run(nel=256, h=2e-3, rho=0.9, tEnd=T_END, shearFactor=10., abstol=1e-4, reltol=1e-6, verbose=False,
+        I3=I3_DEFAULT):
+    EI2, EI3, (J11, J22, J33) = section(I3)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    o0, R0 = base_frame(0.)
+    # prescribed base node
+    nBase = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=base_coords(0.)))
+    mbs.AddObject(ObjectRigidBody(nodeNumber=nBase, physicsMass=1.0, physicsInertia=[1, 1, 1, 0, 0, 0]))
+    nGround = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
+    mG = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
+    ref0 = base_coords(0.)
+    cache = {}
+
+    def make_uf(k):
+        def uf(mbs, t, itemNumber, lOffset):
+            if cache.get('t') != t:
+                cache['t'] = t
+                cache['q'] = base_coords(t)
+            return cache['q'][k] - ref0[k]   # node coordinates are relative to reference
+        return uf
+    for k in range(6):
+        mC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=k))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[mG, mC], offsetUserFunction=make_uf(k)))
+
+    sec = exu.BeamSection()
+    GA = G * AREA
+    sec.stiffnessMatrix = np.diag([EA, shearFactor * GA, shearFactor * GA, GK, EI2, EI3])
+    sec.inertia = np.diag([J11, J22, J33])
+    sec.massPerLength = RHOA
+    lel = L / nel
+    nodes = []
+    for i in range(nel + 1):
+        p = o0 + R0 @ np.array([i * lel, 0, 0.])
+        # Euler-parameter nodes (R0 = identity at t = 0, so the reference rotation is identity)
+        nodes.append(mbs.AddNode(NodeRigidBodyEP(referenceCoordinates=list(p) + [1., 0, 0, 0])))
+    for i in range(nel):
+        mbs.AddObject(ObjectBeamGeometricallyExact(nodeNumbers=[nodes[i], nodes[i + 1]], physicsLength=lel,
+                                                   sectionData=sec))
+    mB = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nBase))
+    mR = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
+    mbs.AddObject(GenericJoint(markerNumbers=[mB, mR], constrainedAxes=[1] * 6))
+    sP = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True, outputVariableType=exu.OutputVariableType.Position))
+    sR = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True, outputVariableType=exu.OutputVariableType.RotationMatrix))
+    mbs.Assemble()
+
+    return solve_tip_history(mbs, h, tEnd, rho, reltol, abstol, True, verbose, sP, sR)
+
+
+if __name__ == '__main__':
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--nel', type=int, default=256)
+    ap.add_argument('--h', type=float, default=2e-3)
+    ap.add_argument('--rho', type=float, default=0.9)
+    ap.add_argument('--tend', type=float, default=T_END)
+    ap.add_argument('--shear', type=float, default=10.)  # 100 made Newton stall at 128+ elements
+    ap.add_argument('--abstol', type=float, default=1e-4)  # tighter tolerances stall Newton at 32+ elements (round-off floor)
+    ap.add_argument('--reltol', type=float, default=1e-6)
+    ap.add_argument('--out', default=None)  # default: channel3d_e0.csv, channel3d_e0_iso.csv with --iso
+    add_section_args(ap)
+    ap.add_argument('--npy', default='')
+    ap.add_argument('--verbose', action='store_true')
+    a = ap.parse_args()
+    I3a = I3_from_args(a)
+    if a.out is None:
+        a.out = ref_name('channel3d_e0', I3a)
+    print('I2 = %g, I3 = %g m^4' % (I2, I3a))
+    data, wall, ok = run(a.nel, a.h, a.rho, a.tend, a.shear, a.abstol, a.reltol, a.verbose, I3=I3a)
+    print('success', ok, 'wall %.1f s' % wall)
+    print(summary(data))
+    if a.out:
+        p = os.path.join(REFDIR, a.out)
+        write_csv(data, p)
+        print('wrote', p)
+    if a.npy:
+        np.save(a.npy, data)
