@@ -5,9 +5,9 @@ omega_dot and root acceleration a_O (all in A components), the deformation equat
 
     M q'' + C(omega) q' + [K0 + K(omega_dot, omega omega^T, a_O)] q = f(omega_dot, omega omega^T, a_O)
 
-with C linear in omega and K, f linear in the 15 "motion features"
-c = (omega_dot, vec(omega omega^T), a_O). The coefficient matrices of each feature are formed
-once (`MotionEquations.build`); a time step then contracts them with c(t).
+with C linear in omega and K, f linear in the 12 "motion features"
+c = (omega_dot, the six distinct entries of omega omega^T, a_O). The coefficient matrices of each
+feature are formed once (`MotionEquations.build`); a time step then contracts them with c(t).
 """
 from __future__ import annotations
 
@@ -64,18 +64,34 @@ def inertial_forcing(I: ModalIntegrals, omega_dot, Om, acc_O) -> np.ndarray:
     return -(alpha @ I.F0 + beta @ I.F1) - T0 @ I.FR
 
 
+SYMMETRIC_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+FEATURES = 12
+
+
 def motion_features(omega: np.ndarray, omega_dot: np.ndarray, acc_O: np.ndarray) -> np.ndarray:
-    """c(t) = (omega_dot, vec(omega omega^T), a_O), shape (nt, 15), from (nt, 3) arrays in A components."""
-    Om = np.einsum("ti,tj->tij", omega, omega).reshape(len(omega), 9)
-    return np.concatenate([omega_dot, Om, acc_O], axis=1)
+    """c(t) = (omega_dot, omega_i omega_j for the pairs SYMMETRIC_PAIRS, a_O), shape (nt, 12).
+
+    From (nt, 3) arrays in A components: rad/s^2, rad^2/s^2, m/s^2.
+    """
+    pairs = np.stack([omega[:, i] * omega[:, j] for i, j in SYMMETRIC_PAIRS], axis=1)
+    return np.concatenate([omega_dot, pairs, acc_O], axis=1)
 
 
 def _unit_features():
-    """The 15 unit motion states (omega_dot, Om, a_O) whose coefficient matrices span K and f."""
-    for m in range(15):
-        c = np.zeros(15)
-        c[m] = 1.0
-        yield c[:3], c[3:12].reshape(3, 3), c[12:]
+    """The 12 unit motion states (omega_dot, Om, a_O) whose coefficient matrices span K and f.
+
+    The unit state of an off-diagonal pair (i, j) has Om_ij = Om_ji = 1: omega omega^T is symmetric.
+    """
+    for m in range(FEATURES):
+        wd, Om, a = np.zeros(3), np.zeros((3, 3)), np.zeros(3)
+        if m < 3:
+            wd[m] = 1.0
+        elif m < 9:
+            i, j = SYMMETRIC_PAIRS[m - 3]
+            Om[i, j] = Om[j, i] = 1.0
+        else:
+            a[m - 9] = 1.0
+        yield wd, Om, a
 
 
 @dataclass(frozen=True)
@@ -83,7 +99,7 @@ class MotionEquations:
     """M q'' + (D0 + sum_k omega_k C_k) q' + (K0 + sum_m c_m K_m) q = sum_m c_m f_m, in some coordinates.
 
     mass: (n, n); damping0: (n, n); damping: (3, n, n); stiffness0: (n, n);
-    stiffness: (15, n, n); forcing: (15, n).
+    stiffness: (12, n, n); forcing: (12, n).
     """
 
     mass: np.ndarray
@@ -125,11 +141,11 @@ class MotionEquations:
         """(C, K, f) at nt instants: shapes (nt, n, n), (nt, n, n), (nt, n)."""
         n, nt = self.size, len(omega)
         C = self.damping0 + (omega @ self.damping.reshape(3, n * n)).reshape(nt, n, n)
-        K = self.stiffness0 + (features @ self.stiffness.reshape(15, n * n)).reshape(nt, n, n)
+        K = self.stiffness0 + (features @ self.stiffness.reshape(FEATURES, n * n)).reshape(nt, n, n)
         return C, K, features @ self.forcing
 
     def excited(self, omega: np.ndarray, features: np.ndarray, initial: np.ndarray) -> np.ndarray:
-        """Indices of the coordinates that can move, for motion samples omega (nt, 3), features (nt, 15).
+        """Indices of the coordinates that can move, for motion samples omega (nt, 3), features (nt, 12).
 
         Coordinates coupled to nothing that is forced or initially displaced stay exactly zero
         (e.g. out-of-plane bending and twist of a symmetric beam in planar motion) and can be
@@ -149,5 +165,12 @@ class MotionEquations:
 
     def select(self, keep: np.ndarray) -> "MotionEquations":
         """The equations of the coordinates `keep` only."""
-        E = np.eye(self.size)[:, keep]
-        return self.map(E.T, E)
+        sub = np.ix_(keep, keep)
+        return MotionEquations(
+            mass=self.mass[sub],
+            damping0=self.damping0[sub],
+            damping=self.damping[:, keep][:, :, keep],
+            stiffness0=self.stiffness0[sub],
+            stiffness=self.stiffness[:, keep][:, :, keep],
+            forcing=self.forcing[:, keep],
+        )

@@ -4,9 +4,9 @@ A registry of methods (`METHODS`) with one contract:
 
     method(eqs, motion, t_out, d0, v0, settings) -> Solution
 
-* "generalized_alpha" (default, implicit, fixed step): Chung-Hulbert generalized-alpha. Because
-  the system is linear, each step is an affine map z_{n+1} = T_n z_n + b_n of z = (d, v, a); all
-  T_n are built in batched dense solves and the step loop is one matrix-vector product. The step
+* "generalized_alpha" (default, implicit, fixed step): Chung-Hulbert generalized-alpha. The
+  system is linear: the motion of all steps is sampled at once, and a compiled loop
+  (`_alpha_kernel.march`, BLAS and LAPACK through SciPy) forms, factors and solves each step. The step
   is chosen by step doubling until the estimated error of the observed outputs
   is within rtol * peak + atol (or fixed by `step`); the estimate is the change of the outputs
   between the last two step sizes.
@@ -23,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 
+from ._alpha_kernel import march
 from .equations import MotionEquations, motion_features
 from .motion import PrescribedMotion
 
@@ -95,67 +96,35 @@ def _alpha_parameters(rho_inf: float):
     return am, af, gamma, beta
 
 
-def _step_maps(eqs: MotionEquations, h: np.ndarray, omega, features, rho_inf: float, workspace: np.ndarray):
-    """Affine generalized-alpha step maps in homogeneous form.
+def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
+    """Indices of the distinct (step, motion state) rows and, per row, the index of its distinct row.
 
-    With z = (d, v, a, 1): z_{n+1} = T[group[n]] z_n. Coefficients are taken at t_{n+1-alpha_f};
-    steps with the same motion state and step (constant-rate or resting stretches) share one map.
-    Returns (T, group) with T, a view of `workspace` (reused so that its memory is not faulted in
-    again for every chunk), of shape (U, 3n + 1, 3n + 1), U <= len(h) distinct maps.
+    Consecutive steps with the same step size and motion state (constant-rate or resting stretches)
+    share their coefficients and the factorisation of their iteration matrix.
     """
-    n, M = eqs.size, eqs.mass
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
     key = np.column_stack([h, omega, features])
     new = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
-    first = np.flatnonzero(new)
-    group = np.cumsum(new) - 1
-    C, K, f = eqs.coefficients(omega[first], features[first])
-    hu = h[first]
-    hs = hu[:, None, None]
-    S = (1 - am) * M + (1 - af) * gamma * hs * C + (1 - af) * beta * hs**2 * K
-    # a_{n+1} = Q z_n = S^{-1} (f - P z_n), P = [K, C + (1-af) h K, am M + (1-af) h (1-gamma) C + (1-af) h^2 (1/2-beta) K]
-    rhs = np.concatenate(
-        [-K, -(C + (1 - af) * hs * K), -(am * M + (1 - af) * hs * (1 - gamma) * C + (1 - af) * hs**2 * (0.5 - beta) * K),
-         f[:, :, None]], axis=2)
-    Q = np.linalg.inv(S) @ rhs  # (U, n, 3n + 1)
-    # rows of T for d, v, a: the new acceleration enters d with beta h^2, v with gamma h, a with 1
-    T = workspace[: len(hu)]
-    T.fill(0.0)
-    T[:, :n] = beta * hs**2 * Q
-    T[:, n : 2 * n] = gamma * hs * Q
-    T[:, 2 * n : 3 * n] = Q
-    i = np.arange(n)
-    T[:, i, i] += 1.0
-    T[:, i, n + i] += hu[:, None]
-    T[:, i, 2 * n + i] += (0.5 - beta) * hu[:, None] ** 2
-    T[:, n + i, n + i] += 1.0
-    T[:, n + i, 2 * n + i] += (1 - gamma) * hu[:, None]
-    T[:, -1, -1] = 1.0
-    return T, group
+    return np.flatnonzero(new), (np.cumsum(new) - 1).astype(np.int_)
 
 
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float, workspace: np.ndarray):
+def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float):
     """Generalized-alpha on the given grid; returns (d, v, steps_done, message).
 
-    workspace: (chunk, 3n + 1, 3n + 1) buffer for the step maps of `chunk` steps at a time.
+    The motion at t_n + (1 - alpha_f) h of every step is sampled at once; the compiled loop
+    `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps.
     """
-    n, chunk = eqs.size, len(workspace)
-    _, af, _, _ = _alpha_parameters(rho_inf)
+    n = eqs.size
+    am, af, gamma, beta = _alpha_parameters(rho_inf)
     h = np.diff(grid)
     omega, features = _features(motion, np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
     C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
-    a0 = np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)
-    out = np.empty((len(grid), 3 * n + 1))
-    out[0] = np.concatenate([d0, v0, a0, [1.0]])
-    for start in range(0, len(h), chunk):
-        stop = min(start + chunk, len(h))
-        T, group = _step_maps(eqs, h[start:stop], omega[1 + start : 1 + stop], features[1 + start : 1 + stop], rho_inf, workspace)
-        for k, g in enumerate(group.tolist(), start):
-            np.matmul(T[g], out[k], out=out[k + 1])
-        finite = np.isfinite(out[start + 1 : stop + 1]).all(axis=1)
-        if not finite.all():
-            bad = start + int(np.argmax(~finite))
-            return out[: bad + 1, :n], out[: bad + 1, n : 2 * n], bad, f"non-finite state after t = {grid[bad]:.6g} s"
+    out = np.empty((len(grid), 3 * n))
+    out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)])
+    first, group = _distinct(h, omega[1:], features[1:])
+    arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
+    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out, 0)
+    if done < len(h):
+        return out[:done, :n], out[:done, n : 2 * n], done - 1, f"non-finite state after t = {grid[done - 1]:.6g} s"
     return out[:, :n], out[:, n : 2 * n], len(h), ""
 
 
@@ -189,10 +158,9 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
     observe = settings.observe or (lambda d: d)
     h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
     evaluations, previous, err = 0, None, None
-    workspace = np.empty((128, 3 * eqs.size + 1, 3 * eqs.size + 1))
     for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
         grid = step_grid(t_end, h0, motion.breakpoints, refine=2**halving)
-        d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, workspace)
+        d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf)
         evaluations += steps + 1
         h = h0 / 2**halving
         if message:

@@ -43,6 +43,9 @@ class Model:
     """A beam on a base in prescribed motion, ready to integrate.
 
     equations: the second-order system in the integration coordinates eta; q = transform @ eta.
+    frequencies: natural frequencies (rad/s) of the constrained beam with the base at rest,
+        ascending (from the full modal equations with the constraints eliminated, whatever the
+        constraint method).
     """
 
     beam: Beam
@@ -53,6 +56,7 @@ class Model:
     equations: MotionEquations
     transform: np.ndarray
     tip: Station
+    frequencies: np.ndarray
 
     @classmethod
     def build(
@@ -74,7 +78,10 @@ class Model:
             eqs, transform = eliminate(full, basis, constraints)
         else:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
-        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length))
+        Z = null_space_basis(basis, constraints)
+        w2 = eigh(Z.T @ integrals.stiffness @ Z, Z.T @ integrals.mass @ Z, eigvals_only=True)
+        frequencies = np.sqrt(np.clip(w2, 0.0, None))
+        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length), frequencies)
 
     def second_order_twist(self, q: np.ndarray) -> np.ndarray | None:
         """Static tip twist (rad) that the neglected torque E (I2 - I3) u2'' u3'' would cause, per row of q.
@@ -87,12 +94,3 @@ class Model:
         b = self.beam
         return b.youngs_modulus * (b.I2 - b.I3) / b.torsional_stiffness * ((q @ self.integrals.biaxial_bending) * q).sum(axis=1)
 
-    def natural_frequencies(self) -> np.ndarray:
-        """Frequencies (rad/s) of the constrained beam with the base at rest, ascending.
-
-        Computed from the full modal equations with the constraints eliminated, whatever the
-        constraint method of the model.
-        """
-        Z = null_space_basis(self.basis, self.constraints)
-        w2 = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.integrals.mass @ Z, eigvals_only=True)
-        return np.sqrt(np.clip(w2, 0.0, None))

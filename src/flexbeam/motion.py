@@ -113,6 +113,13 @@ class BaseKinematics:
     position: np.ndarray
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (nt, 3) arrays (np.cross costs more in overhead at this size)."""
+    a1, a2, a3 = a.T
+    b1, b2, b3 = b.T
+    return np.stack([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1], axis=1)
+
+
 def _axis_rotation(axis: int, angle: np.ndarray) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     i, j = [(1, 2), (2, 0), (0, 1)][axis - 1]
@@ -147,22 +154,20 @@ class PrescribedMotion:
                 f, fd, fdd = step.law.evaluate(t)
                 axis = R[:, :, step.rotate - 1]
                 rel = fd[:, None] * axis
-                wd = wd + fdd[:, None] * axis + np.cross(w, rel)
+                wd = wd + fdd[:, None] * axis + _cross(w, rel)
                 w = w + rel
                 R = R @ _axis_rotation(step.rotate, f)
-            else:
-                if step.translate is not None:
-                    c = np.broadcast_to(np.asarray(step.translate, float), (nt, 3))
-                    cd = cdd = np.zeros((nt, 3))
-                else:
-                    f, fd, fdd = step.law.evaluate(t)
-                    e = np.eye(3)[step.translate_axis - 1]
-                    c, cd, cdd = f[:, None] * e, fd[:, None] * e, fdd[:, None] * e
-                rc = np.einsum("tij,tj->ti", R, c)
-                rcd = np.einsum("tij,tj->ti", R, cd)
-                rcdd = np.einsum("tij,tj->ti", R, cdd)
-                a = a + np.cross(wd, rc) + np.cross(w, np.cross(w, rc)) + 2 * np.cross(w, rcd) + rcdd
-                v = v + np.cross(w, rc) + rcd
+            elif step.translate is not None:  # constant offset: no rate terms
+                rc = R @ np.asarray(step.translate, float)
+                a = a + _cross(wd, rc) + _cross(w, _cross(w, rc))
+                v = v + _cross(w, rc)
+                p = p + rc
+            else:  # f(t) along the current axis
+                f, fd, fdd = step.law.evaluate(t)
+                e = R[:, :, step.translate_axis - 1]
+                rc, rcd, rcdd = f[:, None] * e, fd[:, None] * e, fdd[:, None] * e
+                a = a + _cross(wd, rc) + _cross(w, _cross(w, rc)) + 2 * _cross(w, rcd) + rcdd
+                v = v + _cross(w, rc) + rcd
                 p = p + rc
         to_A = lambda vec: np.einsum("tji,tj->ti", R, vec)  # noqa: E731  (R^T vec)
         return BaseKinematics(to_A(w), to_A(wd), to_A(a), to_A(v), R, p)

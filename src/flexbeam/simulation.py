@@ -42,7 +42,7 @@ def output_times(t_end: float, output_step: float) -> np.ndarray:
 
 def initial_step(model: Model, t_end: float) -> float:
     """First step tried by step doubling (s): 1/16 of the period of the lowest flexible mode, at most t_end/100."""
-    w = model.natural_frequencies()
+    w = model.frequencies
     w = w[w > 1e-9 * w.max()] if w.size else w
     period = 2 * np.pi / w[0] if len(w) else t_end
     return min(period / 16.0, t_end / 100.0)
@@ -58,7 +58,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
         settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
-    kin = model.motion.kinematics(np.union1d(t_out, 0.5 * (t_out[1:] + t_out[:-1])))  # samples for `excited`
+    kin = model.motion.kinematics(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
     zero = np.zeros(model.equations.size)
     keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), zero)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]

@@ -1,0 +1,83 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""Compiled step loop of generalized-alpha for M a + C(t) v + K(t) d = f(t) (docs/derivation.md section 7).
+
+For each distinct motion state g (steps of a constant-rate or resting stretch share one) the
+coefficients are contracted from the precomputed stacks, C = D0 + sum_k omega_gk C_k,
+K = K0 + sum_m c_gm K_m, f = sum_m c_gm f_m, and S = (1 - am) M + (1 - af) gamma h C
++ (1 - af) beta h^2 K is LU-factored by LAPACK (dgetrf). Then every step solves (dgetrs)
+
+    S a_{n+1} = f - K [d + (1 - af)(h v + h^2 (1/2 - beta) a)] - C [v + (1 - af) h (1 - gamma) a] - am M a
+
+and updates d_{n+1} = d + h v + h^2 [(1/2 - beta) a + beta a_{n+1}], v_{n+1} = v + h [(1 - gamma) a + gamma a_{n+1}].
+BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
+"""
+from libc.math cimport isfinite
+from libc.string cimport memcpy
+from scipy.linalg.cython_blas cimport daxpy, dgemv
+from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
+
+import numpy as np
+
+
+def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::1] Cs, const double[:, ::1] K0,
+          const double[:, :, ::1] Ks, const double[:, ::1] Fs, const double[:, ::1] omega, const double[:, ::1] feat,
+          const long[::1] group, const double[::1] h, double am, double af, double gamma, double beta,
+          double[:, ::1] out, Py_ssize_t start):
+    """Advance the states out[start] -> out[start + 1], ..., out[start + len(h)].
+
+    M, D0, K0: (n, n); Cs: (3, n, n); Ks: (m, n, n); Fs: (m, n) (MotionEquations). omega: (U, 3),
+    feat: (U, m): the motion of U distinct steps, step k using row group[k]. out: rows (d, v, a),
+    length 3n. Returns the number of steps done: fewer than len(h) when the state became non-finite
+    (the first non-finite row is then the last one written).
+    """
+    cdef int n = M.shape[0], nn = n * n, nf = Ks.shape[0], info = 0, one = 1
+    cdef Py_ssize_t k, i, j, m, g, last = -1
+    cdef double hk, last_h = -1.0, c1, c2, c3, c4, c5, a_new, w, minus_one = -1.0, plus_one = 1.0
+    cdef double[:, ::1] C = np.empty((n, n)), K = np.empty((n, n))
+    cdef double[::1, :] S = np.empty((n, n), order="F")
+    cdef int[::1] pivots = np.empty(n, dtype=np.intc)
+    cdef double[::1] f = np.empty(n), r = np.empty(n), x = np.empty(n), y = np.empty(n), z = np.empty(n)
+    cdef char trans_n = b"N", trans_t = b"T"
+    for k in range(h.shape[0]):
+        g, hk = group[k], h[k]
+        if g != last or hk != last_h:
+            if g != last:
+                memcpy(&C[0, 0], &D0[0, 0], nn * sizeof(double))
+                memcpy(&K[0, 0], &K0[0, 0], nn * sizeof(double))
+                for i in range(n):
+                    f[i] = 0.0
+                for m in range(3):
+                    w = omega[g, m]
+                    if w != 0.0:
+                        daxpy(&nn, &w, &Cs[m, 0, 0], &one, &C[0, 0], &one)
+                for m in range(nf):
+                    w = feat[g, m]
+                    if w != 0.0:
+                        daxpy(&nn, &w, &Ks[m, 0, 0], &one, &K[0, 0], &one)
+                        daxpy(&n, &w, &Fs[m, 0], &one, &f[0], &one)
+            c1, c2, c3 = 1.0 - am, (1.0 - af) * gamma * hk, (1.0 - af) * beta * hk * hk
+            for i in range(n):
+                for j in range(n):
+                    S[i, j] = c1 * M[i, j] + c2 * C[i, j] + c3 * K[i, j]
+            dgetrf(&n, &n, &S[0, 0], &n, &pivots[0], &info)
+            last, last_h = g, hk
+        c4, c5 = (1.0 - af) * hk, (1.0 - af) * hk * hk * (0.5 - beta)
+        for j in range(n):
+            x[j] = out[start + k, j] + c4 * out[start + k, n + j] + c5 * out[start + k, 2 * n + j]
+            y[j] = out[start + k, n + j] + c4 * (1.0 - gamma) * out[start + k, 2 * n + j]
+            z[j] = am * out[start + k, 2 * n + j]
+            r[j] = f[j]
+        # r -= K x + C y + M z; the row-major n x n arrays are their transposes to Fortran BLAS
+        dgemv(&trans_t, &n, &n, &minus_one, &K[0, 0], &n, &x[0], &one, &plus_one, &r[0], &one)
+        dgemv(&trans_t, &n, &n, &minus_one, &C[0, 0], &n, &y[0], &one, &plus_one, &r[0], &one)
+        dgemv(&trans_t, &n, &n, &minus_one, &M[0, 0], &n, &z[0], &one, &plus_one, &r[0], &one)
+        dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
+        for i in range(n):
+            a_new = r[i]
+            out[start + k + 1, i] = (out[start + k, i] + hk * out[start + k, n + i]
+                                     + hk * hk * ((0.5 - beta) * out[start + k, 2 * n + i] + beta * a_new))
+            out[start + k + 1, n + i] = out[start + k, n + i] + hk * ((1.0 - gamma) * out[start + k, 2 * n + i] + gamma * a_new)
+            out[start + k + 1, 2 * n + i] = a_new
+            if not (isfinite(a_new) and isfinite(out[start + k + 1, i])):
+                return k + 1
+    return h.shape[0]
