@@ -13,7 +13,7 @@ BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
 """
 from libc.math cimport isfinite
 from libc.string cimport memcpy
-from scipy.linalg.cython_blas cimport daxpy, dgemv
+from scipy.linalg.cython_blas cimport daxpy
 from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
 
 import numpy as np
@@ -32,12 +32,12 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
     """
     cdef int n = M.shape[0], nn = n * n, nf = Ks.shape[0], info = 0, one = 1
     cdef Py_ssize_t k, i, j, m, g, last = -1
-    cdef double hk, last_h = -1.0, c1, c2, c3, c4, c5, a_new, w, minus_one = -1.0, plus_one = 1.0
+    cdef double hk, last_h = -1.0, c1, c2, c3, c4, c5, a_new, w
     cdef double[:, ::1] C = np.empty((n, n)), K = np.empty((n, n))
     cdef double[::1, :] S = np.empty((n, n), order="F")
     cdef int[::1] pivots = np.empty(n, dtype=np.intc)
     cdef double[::1] f = np.empty(n), r = np.empty(n), x = np.empty(n), y = np.empty(n), z = np.empty(n)
-    cdef char trans_n = b"N", trans_t = b"T"
+    cdef char trans_n = b"N"
     for k in range(h.shape[0]):
         g, hk = group[k], h[k]
         if g != last or hk != last_h:
@@ -67,10 +67,11 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             y[j] = out[start + k, n + j] + c4 * (1.0 - gamma) * out[start + k, 2 * n + j]
             z[j] = am * out[start + k, 2 * n + j]
             r[j] = f[j]
-        # r -= K x + C y + M z; the row-major n x n arrays are their transposes to Fortran BLAS
-        dgemv(&trans_t, &n, &n, &minus_one, &K[0, 0], &n, &x[0], &one, &plus_one, &r[0], &one)
-        dgemv(&trans_t, &n, &n, &minus_one, &C[0, 0], &n, &y[0], &one, &plus_one, &r[0], &one)
-        dgemv(&trans_t, &n, &n, &minus_one, &M[0, 0], &n, &z[0], &one, &plus_one, &r[0], &one)
+        for i in range(n):  # r -= K x + C y + M z (one pass: BLAS calls cost more than this at these sizes)
+            w = 0.0
+            for j in range(n):
+                w = w + K[i, j] * x[j] + C[i, j] * y[j] + M[i, j] * z[j]
+            r[i] = r[i] - w
         dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
         for i in range(n):
             a_new = r[i]

@@ -67,18 +67,15 @@ class Law:
         on = t < T
         tc = np.minimum(t, T)
         arg = 2.0 * np.pi * tc / T
+        sin, cos = np.sin(arg), np.cos(arg)
         if k == "smooth_ramp":
             F = p["final"]
-            f = np.where(on, F / T * (tc - T / (2 * np.pi) * np.sin(arg)), F)
-            fd = np.where(on, F / T * (1.0 - np.cos(arg)), 0.0)
-            fdd = np.where(on, F / T * (2 * np.pi / T) * np.sin(arg), 0.0)
-            return f, fd, fdd
+            f = np.where(on, F / T * (tc - T / (2 * np.pi) * sin), F)
+            return f, np.where(on, F / T * (1.0 - cos), 0.0), np.where(on, F / T * (2 * np.pi / T) * sin, 0.0)
         if k == "spinup":
             W = p["final_rate"]
-            f = np.where(on, W / T * (tc**2 / 2 + (T / (2 * np.pi)) ** 2 * (np.cos(arg) - 1.0)), W * (t - T / 2))
-            fd = np.where(on, W / T * (tc - T / (2 * np.pi) * np.sin(arg)), W)
-            fdd = np.where(on, W / T * (1.0 - np.cos(arg)), 0.0)
-            return f, fd, fdd
+            f = np.where(on, W / T * (tc**2 / 2 + (T / (2 * np.pi)) ** 2 * (cos - 1.0)), W * (t - T / 2))
+            return f, np.where(on, W / T * (tc - T / (2 * np.pi) * sin), W), np.where(on, W / T * (1.0 - cos), 0.0)
         raise ValueError(f"unknown law {k!r}")
 
 
@@ -120,16 +117,14 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1], axis=1)
 
 
-def _axis_rotation(axis: int, angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
+def _rotate_frame(R: np.ndarray, axis: int, angle: np.ndarray) -> np.ndarray:
+    """R R_axis(angle) for (nt, 3, 3) frames R: the two columns other than `axis` turn by angle."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
     i, j = [(1, 2), (2, 0), (0, 1)][axis - 1]
-    R = np.zeros(angle.shape + (3, 3))
-    R[..., axis - 1, axis - 1] = 1.0
-    R[..., i, i] = c
-    R[..., j, j] = c
-    R[..., i, j] = -s
-    R[..., j, i] = s
-    return R
+    out = R.copy()
+    out[:, :, i] = c * R[:, :, i] + s * R[:, :, j]
+    out[:, :, j] = c * R[:, :, j] - s * R[:, :, i]
+    return out
 
 
 @dataclass(frozen=True)
@@ -156,7 +151,7 @@ class PrescribedMotion:
                 rel = fd[:, None] * axis
                 wd = wd + fdd[:, None] * axis + _cross(w, rel)
                 w = w + rel
-                R = R @ _axis_rotation(step.rotate, f)
+                R = _rotate_frame(R, step.rotate, f)
             elif step.translate is not None:  # constant offset: no rate terms
                 rc = R @ np.asarray(step.translate, float)
                 a = a + _cross(wd, rc) + _cross(w, _cross(w, rc))
