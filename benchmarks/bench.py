@@ -3,8 +3,10 @@
 Prints, for each built-in scenario: model build time, integration wall time (best of several
 repeats), steps and right-hand-side evaluations at the default tolerance; the same for a run with
 a 100 times tighter tolerance and the default's deviation from it in % of peak of each tip output;
-and, as a baseline measured in the same run, SciPy's Radau at the default tolerance. Last, the
-wall time of the whole `flexbeam run spinup` process, start-up included.
+a run with twice the tolerance (to show the speed at about 1 % accuracy); a run with twice the
+modes of every family (the modal convergence of the scenario's choice); and, as a baseline
+measured in the same run, SciPy's Radau at the default tolerance. Last, the wall time of the
+whole `flexbeam run spinup` process, start-up included.
 
     python benchmarks/bench.py [--repeats 7]
 """
@@ -60,6 +62,11 @@ def main():
         wall, default = best_of(args.repeats, lambda: run(sc.settings))
         tight_settings = replace(sc.settings, rtol=sc.settings.rtol / 100)
         tight_wall, tight = best_of(1, lambda: run(tight_settings))
+        loose_settings = replace(sc.settings, rtol=sc.settings.rtol * 2)
+        loose_wall, loose = best_of(args.repeats, lambda: run(loose_settings))
+        doubled = dict(raw, modes={k: 2 * v for k, v in sc.understood["modes"].items()})
+        fine_modes = parse(doubled, label)
+        modes_ref = simulate(fine_modes.model, sc.t_end, sc.output_step, "generalized_alpha", tight_settings)
         radau_wall, radau = best_of(1, lambda: run(sc.settings, "Radau"))
         print(f"\n{name} ({sc.t_end:g} s simulated, {default.stats['integrated_coordinates']} coordinates integrated "
               f"of {default.stats['coordinates']}), model build {build_time * 1e3:.1f} ms")
@@ -68,6 +75,9 @@ def main():
         print(f"  tight    rtol={tight_settings.rtol:g}: {tight_wall * 1e3:8.2f} ms, {tight.stats['steps']} steps, "
               f"{tight.stats['rhs_evaluations']} rhs evaluations")
         print(f"  default vs tight: {deviation(default, tight)}")
+        print(f"  loose    rtol={loose_settings.rtol:g}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
+              f"vs tight: {deviation(loose, tight)}")
+        print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref)}")
         print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
               f"evaluations; vs tight: {deviation(radau, tight)}")
     with tempfile.TemporaryDirectory() as tmp:
