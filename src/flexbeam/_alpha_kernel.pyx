@@ -22,8 +22,8 @@ import numpy as np
 def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::1] Cs, const double[:, ::1] K0,
           const double[:, :, ::1] Ks, const double[:, ::1] Fs, const double[:, ::1] omega, const double[:, ::1] feat,
           const long[::1] group, const double[::1] h, double am, double af, double gamma, double beta,
-          double[:, ::1] out, Py_ssize_t start):
-    """Advance the states out[start] -> out[start + 1], ..., out[start + len(h)].
+          double[:, ::1] out):
+    """Advance the state out[0] to out[1], ..., out[len(h)].
 
     M, D0, K0: (n, n); Cs: (3, n, n); Ks: (m, n, n); Fs: (m, n) (MotionEquations). omega: (U, 3),
     feat: (U, m): the motion of U distinct steps, step k using row group[k]. out: rows (d, v, a),
@@ -63,9 +63,9 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             last, last_h = g, hk
         c4, c5 = (1.0 - af) * hk, (1.0 - af) * hk * hk * (0.5 - beta)
         for j in range(n):
-            x[j] = out[start + k, j] + c4 * out[start + k, n + j] + c5 * out[start + k, 2 * n + j]
-            y[j] = out[start + k, n + j] + c4 * (1.0 - gamma) * out[start + k, 2 * n + j]
-            z[j] = am * out[start + k, 2 * n + j]
+            x[j] = out[k, j] + c4 * out[k, n + j] + c5 * out[k, 2 * n + j]
+            y[j] = out[k, n + j] + c4 * (1.0 - gamma) * out[k, 2 * n + j]
+            z[j] = am * out[k, 2 * n + j]
             r[j] = f[j]
         for i in range(n):  # r -= K x + C y + M z (one pass: BLAS calls cost more than this at these sizes)
             w = 0.0
@@ -75,10 +75,10 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
         dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
         for i in range(n):
             a_new = r[i]
-            out[start + k + 1, i] = (out[start + k, i] + hk * out[start + k, n + i]
-                                     + hk * hk * ((0.5 - beta) * out[start + k, 2 * n + i] + beta * a_new))
-            out[start + k + 1, n + i] = out[start + k, n + i] + hk * ((1.0 - gamma) * out[start + k, 2 * n + i] + gamma * a_new)
-            out[start + k + 1, 2 * n + i] = a_new
-            if not (isfinite(a_new) and isfinite(out[start + k + 1, i])):
+            out[k + 1, i] = (out[k, i] + hk * out[k, n + i]
+                                     + hk * hk * ((0.5 - beta) * out[k, 2 * n + i] + beta * a_new))
+            out[k + 1, n + i] = out[k, n + i] + hk * ((1.0 - gamma) * out[k, 2 * n + i] + gamma * a_new)
+            out[k + 1, 2 * n + i] = a_new
+            if not (isfinite(a_new) and isfinite(out[k + 1, i])):
                 return k + 1
     return h.shape[0]

@@ -7,9 +7,9 @@ A registry of methods (`METHODS`) with one contract:
 * "generalized_alpha" (default, implicit, fixed step): Chung-Hulbert generalized-alpha. The
   system is linear: the motion of all steps is sampled at once, and a compiled loop
   (`_alpha_kernel.march`, BLAS and LAPACK through SciPy) forms, factors and solves each step. The step
-  is chosen by step doubling until the estimated error of the observed outputs
-  is within rtol * peak + atol (or fixed by `step`); the estimate is the change of the outputs
-  between the last two step sizes.
+  is chosen by step doubling until the estimated error of the observed outputs is within
+  rtol * peak + atol (or fixed by `step`); the estimate is the change of the outputs between the
+  last two step sizes.
 * "Radau", "BDF", "LSODA" (implicit) and "RK45", "DOP853" (explicit): SciPy's solve_ivp on the
   first-order form, with the analytic Jacobian for the implicit ones.
 
@@ -122,7 +122,7 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)])
     first, group = _distinct(h, omega[1:], features[1:])
     arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
-    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out, 0)
+    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out)
     if done < len(h):
         return out[:done, :n], out[:done, n : 2 * n], done - 1, f"non-finite state after t = {grid[done - 1]:.6g} s"
     return out[:, :n], out[:, n : 2 * n], len(h), ""
