@@ -47,8 +47,9 @@ def run(scenario: str, out: Path | None):
     if not result.ok:
         click.echo(f"error: {result.status}; {len(result.t)} rows written to {out}", err=True)
         sys.exit(1)
+    steps = result.stats["steps"]
     click.echo(f"{label}: {result.status}, {len(result.t)} rows in {out / 'results.csv'} "
-               f"({result.stats['steps']} steps, {info['wall_time'] * 1e3:.0f} ms)")
+               f"({'' if steps is None else f'{steps} steps, '}{info['wall_time'] * 1e3:.0f} ms)")
 
 
 run.help += "\n\n\b\n" + "\n".join(f"  {n}: {builtin_description(n)}" for n in builtin_names())

@@ -33,7 +33,8 @@ class Solution:
     """Integrated coordinates at the output times.
 
     t: (nt,) s; d, v: (nt, n) coordinates and their rates; status 0 = success, -1 = stopped early;
-    steps: accepted steps of the final run; rhs_evaluations: evaluations of C, K, f (all runs);
+    steps: steps of the final run (None for SciPy's methods, which do not report it);
+    rhs_evaluations: evaluations of C, K, f (all runs);
     step: fixed step used (s) or None; error_estimate: max estimated error / tolerance or None.
     """
 
@@ -42,7 +43,7 @@ class Solution:
     v: np.ndarray
     status: int
     message: str
-    steps: int
+    steps: int | None
     rhs_evaluations: int
     step: float | None = None
     error_estimate: float | None = None
@@ -53,7 +54,8 @@ class Settings:
     """Numerical settings (see docs/scenarios.md).
 
     rtol: relative tolerance (fraction of the peak of each observed output);
-    atol: absolute tolerance of the observed outputs (m or rad);
+    atol: absolute tolerance of the observed outputs (m or rad); the SciPy methods take rtol and
+        atol as solve_ivp does (local error of each coordinate and rate);
     step: fixed step of generalized_alpha (s), None = chosen by step doubling;
     rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
     initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;
@@ -213,8 +215,7 @@ def _scipy_method(name: str):
             last = int(np.argmax(~finite))
             y, status = y[:last], -1
             message = f"{name}: non-finite state after t = {res.t[last - 1] if last else 0.0:.6g} s"
-        steps = len(res.t)
-        return Solution(res.t[: len(y)], y[:, :n], y[:, n:], status, message, steps, res.nfev)
+        return Solution(res.t[: len(y)], y[:, :n], y[:, n:], status, message, None, res.nfev)
 
     method.__name__ = name
     method.__doc__ = f"SciPy solve_ivp method {name} on the first-order form (rtol, atol from settings)."
