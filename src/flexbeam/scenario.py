@@ -278,6 +278,8 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         r.problems.append(f"simulation.rho_inf must be in [0, 1], got {sim['rho_inf']:g}")
     if "step" in sim_t:
         sim["step"] = r.number(sim_t, "step", "simulation", positive=True)
+        if sim["step"] and t_end and sim["step"] > t_end:
+            r.problems.append(f"simulation.step must be <= t_end = {t_end:g} s, got {sim['step']:g}")
     for key in ("baumgarte_alpha", "baumgarte_beta"):
         if key in sim_t and sim["constraints"] != "baumgarte":
             r.problems.append(f"simulation.{key} is only used with simulation.constraints = 'baumgarte'")
