@@ -57,3 +57,25 @@ def test_baumgarte_drives_a_violation_to_zero_at_its_rate():
     phi = sol.d @ model.constraints.matrix.T
     expected = np.outer((1 + 10 * t) * np.exp(-10 * t), model.constraints.matrix @ q0)
     assert np.abs(phi - expected).max() < 1e-5 * np.abs(phi[0]).max()
+
+
+def test_generalized_alpha_is_second_order():
+    """The error against a converged run falls as h^2 (fit of log error against log h)."""
+    model = build(lateral=3)
+    ref = simulate(model, 20.0, 0.1, settings=Settings(step=0.1 / 64))
+    hs = np.array([0.1, 0.05, 0.025])
+    errs = [np.abs(simulate(model, 20.0, 0.1, settings=Settings(step=h)).tip[:, 1] - ref.tip[:, 1]).max() for h in hs]
+    slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    assert 1.8 < slope < 2.3
+
+
+def test_dropping_unexcited_coordinates_changes_nothing():
+    """Planar motion: u3 and theta1 are dropped before integrating; integrating them too gives the same answer."""
+    from flexbeam.integrators import generalized_alpha
+
+    model = build()
+    r = simulate(model, 20.0, 0.1, settings=Settings(step=0.01))
+    assert r.stats["integrated_coordinates"] < r.stats["independent_coordinates"]
+    zero = np.zeros(model.equations.size)
+    full = generalized_alpha(model.equations, model.motion, r.t, zero, zero, Settings(step=0.01))
+    assert np.abs(full.d @ model.transform.T - r.q).max() < 1e-12 * np.abs(r.q).max()
