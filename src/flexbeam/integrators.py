@@ -54,8 +54,9 @@ class Settings:
     """Numerical settings (see docs/scenarios.md).
 
     rtol: relative tolerance (fraction of the peak of each observed output);
-    atol: absolute tolerance of the observed outputs (m or rad); the SciPy methods take rtol and
-        atol as solve_ivp does (local error of each coordinate and rate);
+    atol: absolute tolerance of the observed outputs (m: `simulate` observes the tip displacements
+        and the tip twist times the section's polar radius of gyration); the SciPy methods take
+        rtol and atol as solve_ivp does (local error of each coordinate and rate);
     step: fixed step of generalized_alpha (s), None = chosen by step doubling;
     rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
     initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;

@@ -41,6 +41,7 @@ def run_record(scenario, result: Result, version: str, wall_time: float) -> dict
         "diagnostics": {
             "max_constraint_residual": float(result.constraint_residual.max()) if n else None,
             "natural_frequencies_rad_s": [float(w) for w in model.frequencies[:6]],
+            "max_tip_displacement_over_length": float(np.linalg.norm(result.tip[:, :3], axis=1).max() / model.beam.length) if n else None,
             "max_tip_theta1_rad": float(np.abs(result.tip[:, 3]).max()) if n else None,
             "neglected_second_order_twist_rad": float(np.abs(twist).max()) if twist is not None and n else None,
         },

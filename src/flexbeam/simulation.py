@@ -62,8 +62,10 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     zero = np.zeros(model.equations.size)
     keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), zero)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
-    if settings.observe is None:
-        settings = replace(settings, observe=lambda eta: model.tip.deformation(eta @ Z.T))
+    if settings.observe is None:  # the twist is measured by the displacement it causes at the polar radius of gyration
+        b = model.beam
+        scale = np.array([1.0, 1.0, 1.0, np.sqrt((b.I2 + b.I3) / b.area + b.eccentricity[0] ** 2 + b.eccentricity[1] ** 2)])
+        settings = replace(settings, observe=lambda eta: model.tip.deformation(eta @ Z.T) * scale)
     sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
