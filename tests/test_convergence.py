@@ -38,3 +38,19 @@ def test_rigid_limit(factor):
     stiff = build({"youngs_modulus": 7.0e10 * factor, "shear_modulus": 2.7e10 * factor})
     u2 = simulate(stiff, 20.0, 0.05).tip[:, 1]
     assert np.abs(u2).max() == pytest.approx(base / factor, rel=0.05)
+
+
+def test_error_control_measures_the_twist_as_a_length():
+    """A 3D motion whose twist is only the rotatory-inertia one (about 1e-5 rad): the unresolved
+    torsion mode (470 rad/s) must not stall step doubling; the twist counts as the displacement it
+    causes at the section's polar radius of gyration (3 cm here), against atol = 1e-6 m."""
+    from flexbeam import ChainStep, Law, PrescribedMotion
+
+    motion = PrescribedMotion((
+        ChainStep(rotate=2, law=Law("sine", {"amplitude": 0.3, "omega": 2.0, "phase": 0.0})),
+        ChainStep(translate=(1.0, 0.0, 0.0)),
+        ChainStep(rotate=3, law=Law("constant_rate", {"rate": 1.0})),
+    ))
+    r = simulate(build(motion=motion), 20.0, 0.05)
+    assert r.ok, r.status
+    assert np.abs(r.tip[:, 3]).max() < 1e-4
