@@ -1,0 +1,245 @@
+"""Satellite with a flexible appendage (validation.md V4), planar, Exudyn ObjectANCFCable2D.
+
+Independent reference for flexbeam (flexbeam is not used). The rigid base A (m = 100 kg,
+J33 = 130 kg m^2 about its mass centre A*) rotates freely about the FIXED inertial axis z through
+A* (one degree of freedom rz; A* is held at the origin). The base is a rigid 2D node (x, y, phi)
+with x = y = 0 imposed by coordinate constraints; phi is free. The cable (geometrically nonlinear
+Euler-Bernoulli ANCF, axial and bending strain) is clamped to the base at O = A* with a generic
+joint (in-plane x, y and rotation about z locked, as in spinup_planar.py: the root position and
+slope direction are fixed, the root axial strain stays free). The torque on the base about z is a
+LoadCoordinate on the base's rotation coordinate: 0.1 N m for 0 <= t < 5 s, then 0.
+
+Torque switch (option --switch): t = 5 s is a step boundary (h divides 5). Measured with the
+angular-momentum check, Exudyn's generalized-alpha transfers the impulse of a step like the
+trapezoidal rule, h (f_n + f_{n+1})/2, so a jump inside one run is smeared over one step:
+  strict: f = 0.1 for t < 5 only           -> H after 5 s = 0.5 - 0.05 h
+  mean:   f(5) = 0.05 (mean at the jump)   -> H after 5 s = 0.5 exactly, but H(5 s) = 0.5 - 0.025 h
+  split (default): run 0..5 s with f = 0.1 (H(5 s) = 0.5 exactly), then restart at t = 5 s from that
+          state with f = 0 (consistent initial accelerations are recomputed) -> H = 0.5 for t >= 5.
+The split run is the exact treatment of the discontinuity; the other two leave an O(h) error.
+
+Angular momentum about z (check): H = J33 omega3 + int rho (r x v)_z dx over the beam, evaluated
+exactly for the cubic Hermite ANCF interpolation (element mass matrix by 4-point Gauss).
+
+Usage (from /work/main):
+  python validation/exudyn_models/satellite.py --out satellite_rz.csv   (reference: 64 el, h = 1.25e-3, 65 s)
+  options: --nel elements, --h step s, --rho spectral radius, --tend s, --npy file,
+           --switch split|mean|strict, --abstol, --reltol, --EIfactor (stiffen beam: rigid check)
+  python validation/exudyn_models/satellite.py --compare a.npy b.npy ... ref.npy
+CSV: header t,omega3,base_angle,tip_u1,tip_u2 at t = 0, 0.5, ..., 200 s (401 rows), %.9e.
+tip_u1, tip_u2: displacement of the beam axis at x = L relative to L a1, components along a1, a2.
+"""
+import argparse, os, sys, time
+import numpy as np
+import warnings
+warnings.filterwarnings('ignore', category=DeprecationWarning)
+import exudyn as exu
+from exudyn.itemInterface import *
+from exudyn.beams import GenerateStraightLineANCFCable2D
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
+
+MBASE, J33 = 100.0, 130.0
+L, RHOA, EA, EI = 20.0, 0.2, 1.0e10 * 9.3e-5, 1.0e10 * 5e-10
+TORQUE, T_TORQUE = 0.1, 5.0
+T_END, DT_OUT = 200.0, 0.5
+J_RIGID = J33 + RHOA * L**3 / 3.0
+NAMES = ['omega3', 'base_angle', 'tip_u1', 'tip_u2']
+
+
+def torque(t, strict=False):
+    if strict:
+        return TORQUE if t < T_TORQUE else 0.0
+    if abs(t - T_TORQUE) < 1e-9:
+        return 0.5 * TORQUE  # 'mean': the trapezoidal impulse is then exactly 0.5 after the step
+    return TORQUE if t < T_TORQUE else 0.0
+
+
+def hermite_mass(le, rhoA):
+    """scalar 4x4 consistent mass int rhoA S_i S_j dx for S = [S1, le S2, S3, le S4]"""
+    g, w = np.polynomial.legendre.leggauss(4)
+    M = np.zeros((4, 4))
+    for gi, wi in zip(g, w):
+        x = 0.5 * (gi + 1.0)
+        S = np.array([1 - 3 * x**2 + 2 * x**3, le * (x - 2 * x**2 + x**3),
+                      3 * x**2 - 2 * x**3, le * (-x**2 + x**3)])
+        M += 0.5 * wi * le * rhoA * np.outer(S, S)
+    return M
+
+
+def run(nel=16, h=0.01, rho=0.9, tEnd=T_END, switch='split', EIx=EI, EAx=EA, absTol=1e-6, relTol=1e-7,
+        verbose=False):
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+
+    nBase = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0, 0, 0], initialVelocities=[0, 0, 0]))
+    mbs.AddObject(ObjectRigidBody2D(nodeNumber=nBase, mass=MBASE, inertia=J33))
+    nGround = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
+    mGroundC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
+    for k in range(2):  # A* fixed at the origin; rotation free
+        mC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=k))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[mGroundC, mC], offset=0.))
+    mPhi = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=2))
+
+    phase = [0]
+
+    def uf_torque(mbs, t, load):
+        if phase[0] == 1:
+            return TORQUE
+        if phase[0] == 2:
+            return 0.0
+        return torque(t, switch == 'strict')
+    mbs.AddLoad(LoadCoordinate(markerNumber=mPhi, load=0.0, loadUserFunction=uf_torque))
+
+    cable = ObjectANCFCable2D(massPerLength=RHOA, bendingStiffness=EIx, axialStiffness=EAx,
+                              useReducedOrderIntegration=0)
+    [cNodes, cObjects, _, _, _] = GenerateStraightLineANCFCable2D(
+        mbs, [0, 0, 0], [L, 0, 0], nel, cable, fixedConstraintsNode0=[0, 0, 0, 0])
+
+    mBase = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nBase))
+    mRoot = mbs.AddMarker(MarkerBodyRigid(bodyNumber=cObjects[0], localPosition=[0, 0, 0]))
+    mbs.AddObject(GenericJoint(markerNumbers=[mBase, mRoot], constrainedAxes=[1, 1, 0, 0, 0, 1]))
+
+    OV = exu.OutputVariableType
+    sBase = mbs.AddSensor(SensorNode(nodeNumber=nBase, storeInternal=True, outputVariableType=OV.Coordinates))
+    sBaseV = mbs.AddSensor(SensorNode(nodeNumber=nBase, storeInternal=True, outputVariableType=OV.Coordinates_t))
+    sQ = [mbs.AddSensor(SensorNode(nodeNumber=n, storeInternal=True, outputVariableType=OV.Coordinates))
+          for n in cNodes]
+    sV = [mbs.AddSensor(SensorNode(nodeNumber=n, storeInternal=True, outputVariableType=OV.Coordinates_t))
+          for n in cNodes]
+    sTip = mbs.AddSensor(SensorNode(nodeNumber=cNodes[-1], storeInternal=True, outputVariableType=OV.Position))
+    mbs.Assemble()
+    qref = [np.array(mbs.GetNodeParameter(n, 'referenceCoordinates')) for n in cNodes]
+
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
+    ss.timeIntegration.newton.useModifiedNewton = False
+    ss.timeIntegration.verboseMode = int(verbose)
+    ss.timeIntegration.adaptiveStep = False  # fail loudly instead of silently shrinking the step
+    ss.timeIntegration.newton.relativeTolerance = relTol
+    ss.timeIntegration.newton.absoluteTolerance = absTol
+    ss.linearSolverType = exu.LinearSolverType.EigenSparse  # dense is much slower at >= 64 el
+    ss.solution.sensors.writePeriod = DT_OUT
+    ss.solution.file.write = False
+    ss.solution.sensors.active = True
+    ss.show.statistics = False
+
+    allS = [sBase, sBaseV, sTip] + sQ + sV
+    store = [[] for _ in allS]
+    t0 = time.time()
+    if switch == 'split' and tEnd > T_TORQUE:
+        # phase 1: 0 <= t <= 5 with the torque; phase 2: restart at t = 5 from the final state with
+        # zero torque (the solver recomputes consistent initial accelerations at the restart)
+        phases = [(0.0, T_TORQUE, 1), (T_TORQUE, tEnd, 2)]
+    else:
+        phases = [(0.0, tEnd, 0)]
+    ok = True
+    for (ta, tb, ph) in phases:
+        phase[0] = ph
+        ss.timeIntegration.startTime = ta
+        ss.timeIntegration.endTime = tb
+        ss.timeIntegration.numberOfSteps = int(round((tb - ta) / h))
+        ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha,
+                              updateInitialValues=True) and ok
+        for k, sk in enumerate(allS):
+            store[k].append(np.array(mbs.GetSensorStoredData(sk)))
+    wall = time.time() - t0
+    store = [np.vstack(x) for x in store]
+    base, baseV, tip = store[0], store[1], store[2]
+    Q = store[3:3 + len(sQ)]
+    V = store[3 + len(sQ):]
+    t = base[:, 0]
+    le = L / nel
+    Me = hermite_mass(le, RHOA)
+    rows, H = [], []
+    for i, ti in enumerate(t):
+        phi, om = base[i, 3], baseV[i, 3]
+        c, s = np.cos(phi), np.sin(phi)
+        x, y = tip[i, 1], tip[i, 2]
+        u1 = c * x + s * y - L
+        u2 = -s * x + c * y
+        rows.append([ti, om, phi, u1, u2])
+        # angular momentum about z
+        Hb = 0.0
+        for e in range(nel):
+            qa = qref[e] + Q[e][i, 1:5]; qb = qref[e + 1] + Q[e + 1][i, 1:5]
+            va = V[e][i, 1:5]; vb = V[e + 1][i, 1:5]
+            R = np.array([qa[0:2], qa[2:4], qb[0:2], qb[2:4]])   # 4 x 2 (position, slope)
+            W = np.array([va[0:2], va[2:4], vb[0:2], vb[2:4]])
+            Hb += np.sum(Me * (np.outer(R[:, 0], W[:, 1]) - np.outer(R[:, 1], W[:, 0])))
+        H.append([ti, J33 * om + Hb, Hb])
+    data = np.array(rows)
+    H = np.array(H)
+    tgrid = np.round(data[:, 0] / DT_OUT).astype(int)
+    _, idx = np.unique(tgrid, return_index=True)
+    return data[idx], H[idx], wall, ok
+
+
+def write_csv(data, name):
+    os.makedirs(REFDIR, exist_ok=True)
+    path = os.path.join(REFDIR, name)
+    np.savetxt(path, data, delimiter=',', fmt='%.9e', header='t,' + ','.join(NAMES), comments='')
+    return path
+
+
+def summary(data):
+    out = []
+    for k, n in enumerate(NAMES):
+        col = data[:, k + 1]
+        i = int(np.argmax(np.abs(col)))
+        j, m = int(np.argmax(col)), int(np.argmin(col))
+        out.append('%s: max|.|=%.6e at t=%.2f (value %.6e); max %.6e at t=%.2f, min %.6e at t=%.2f'
+                   % (n, abs(col[i]), data[i, 0], col[i], col[j], data[j, 0], col[m], data[m, 0]))
+    return '\n'.join(out)
+
+
+def load(f):
+    return np.loadtxt(f, delimiter=',', skiprows=1) if f.endswith('.csv') else np.load(f)
+
+
+def compare(files):
+    ref = load(files[-1])
+    print('reference', files[-1], 'peaks', ' '.join('%s %.6e' % (n, np.max(np.abs(ref[:, k + 1])))
+                                                    for k, n in enumerate(NAMES)))
+    for f in files[:-1]:
+        d = load(f)
+        n = min(len(d), len(ref))
+        out = []
+        for k, nm in enumerate(NAMES):
+            pk = np.max(np.abs(ref[:n, k + 1]))
+            out.append('%s %.3e%%' % (nm, 100 * np.max(np.abs(d[:n, k + 1] - ref[:n, k + 1])) / pk))
+        print('%-32s %s' % (f, '  '.join(out)))
+
+
+if __name__ == '__main__':
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--nel', type=int, default=64)
+    ap.add_argument('--h', type=float, default=0.00125)
+    ap.add_argument('--rho', type=float, default=0.9)
+    ap.add_argument('--tend', type=float, default=T_END)
+    ap.add_argument('--switch', default='split', choices=['split', 'mean', 'strict'])
+    ap.add_argument('--EIfactor', type=float, default=1.0, help='multiply EI and EA (rigid-beam check)')
+    ap.add_argument('--abstol', type=float, default=1e-6)
+    ap.add_argument('--reltol', type=float, default=1e-7)
+    ap.add_argument('--out', default='')
+    ap.add_argument('--npy', default='')
+    ap.add_argument('--compare', nargs='+')
+    a = ap.parse_args()
+    if a.compare:
+        compare(a.compare)
+        sys.exit(0)
+    data, H, wall, ok = run(a.nel, a.h, a.rho, a.tend, a.switch, EI * a.EIfactor, EA * a.EIfactor, a.abstol, a.reltol)
+    print('success', ok, 'wall %.1f s, nel %d, h %g, rho %g' % (wall, a.nel, a.h, a.rho))
+    print(summary(data))
+    after = H[:, 0] > T_TORQUE + 1e-6
+    if np.any(after):
+        print('angular momentum after t=5: min %.9e max %.9e (impulse 0.5); max |H-0.5| = %.3e'
+              % (H[after, 1].min(), H[after, 1].max(), np.max(np.abs(H[after, 1] - 0.5))))
+    i5 = np.argmin(np.abs(H[:, 0] - T_TORQUE))
+    print('H(5 s) = %.9e, omega3(5 s) = %.6e (rigid %.6e)' % (H[i5, 1], data[i5, 1], 0.5 / J_RIGID))
+    if a.out:
+        print('wrote', write_csv(data, a.out))
+    if a.npy:
+        np.save(a.npy, data)
+        np.save(a.npy.replace('.npy', '_H.npy'), H)
