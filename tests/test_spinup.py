@@ -45,10 +45,9 @@ def test_spinup_matches_exudyn_ancf(name, rate):
 
 
 def test_coriolis_coupling_with_soft_axial_stiffness():
-    """EA / 100 makes the stretch-bending Coriolis coupling matter (planar-check.md pitfall 3)."""
-    path = REFERENCE / "spinup_os4_ea100.csv"
-    if not path.exists():
-        pytest.skip("reference spinup_os4_ea100.csv not generated")
+    """EA / 100 makes the stretch-bending Coriolis coupling matter (planar-check.md pitfall 3); measured
+    0.22 % (u2), 0.14 % (u1) of peak. EA is lowered through the area, with the rotatory inertia off as in
+    the reference's cable (rho / A would otherwise raise it 100 times)."""
     ref = reference("spinup_os4_ea100")
-    r = simulate(build({"area": 4.0e-6, "mass_per_length": 1.2}, axial=6), 20.0, 0.05)
-    assert error_of_peak(r, ref, "tip_u2", 1) < 0.02
+    r = simulate(build({"area": 4.0e-6, "rotatory_inertia": False}, axial=6), 20.0, 0.05)
+    assert error_of_peak(r, ref, "tip_u2", 1) < 0.02 and error_of_peak(r, ref, "tip_u1", 0) < 0.02
