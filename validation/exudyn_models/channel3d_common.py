@@ -115,6 +115,31 @@ def base_coords(t):
     return list(o) + list(RotationMatrix2RotXYZ(R))
 
 
+def add_prescribed_base(mbs):
+    """A rigid node whose 6 coordinates follow base_coords(t) through coordinate constraints with
+    user-function offsets; returns (node, rigid body object) of the base."""
+    from exudyn.itemInterface import (CoordinateConstraint, MarkerNodeCoordinate, NodePointGround,
+                                      NodeRigidBodyRxyz, ObjectRigidBody)
+    ref0 = base_coords(0.)
+    nBase = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=ref0))
+    oBase = mbs.AddObject(ObjectRigidBody(nodeNumber=nBase, physicsMass=1.0, physicsInertia=[1, 1, 1, 0, 0, 0]))
+    nGround = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
+    mG = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
+    cache = {}
+
+    def make_uf(k):
+        def uf(mbs, t, itemNumber, lOffset):
+            if cache.get('t') != t:
+                cache['t'] = t
+                cache['q'] = base_coords(t)
+            return cache['q'][k] - ref0[k]   # node coordinates are relative to reference
+        return uf
+    for k in range(6):
+        mC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=k))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[mG, mC], offsetUserFunction=make_uf(k)))
+    return nBase, oBase
+
+
 def solve_tip_history(mbs, h, tEnd, rho, reltol, abstol, fullNewton, verbose, sensor_position, sensor_rotation):
     """Generalized-alpha (fixed step, sparse solver) and the tip outputs every DT_OUT: (rows, wall time, success)."""
     import exudyn as exu

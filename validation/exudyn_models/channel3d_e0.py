@@ -26,24 +26,7 @@ def run(nel=256, h=2e-3, rho=0.9, tEnd=T_END, shearFactor=10., abstol=1e-4, relt
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     o0, R0 = base_frame(0.)
-    # prescribed base node
-    nBase = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=base_coords(0.)))
-    mbs.AddObject(ObjectRigidBody(nodeNumber=nBase, physicsMass=1.0, physicsInertia=[1, 1, 1, 0, 0, 0]))
-    nGround = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
-    mG = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
-    ref0 = base_coords(0.)
-    cache = {}
-
-    def make_uf(k):
-        def uf(mbs, t, itemNumber, lOffset):
-            if cache.get('t') != t:
-                cache['t'] = t
-                cache['q'] = base_coords(t)
-            return cache['q'][k] - ref0[k]   # node coordinates are relative to reference
-        return uf
-    for k in range(6):
-        mC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=k))
-        mbs.AddObject(CoordinateConstraint(markerNumbers=[mG, mC], offsetUserFunction=make_uf(k)))
+    nBase, _ = add_prescribed_base(mbs)
 
     sec = exu.BeamSection()
     GA = G * AREA

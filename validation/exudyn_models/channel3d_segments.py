@@ -32,23 +32,7 @@ def run(N=40, e3=E3_DEFAULT, h=2e-3, rho=0.9, tEnd=T_END, shearFactor=10., absto
     mbs = SC.AddSystem()
     o0, R0 = base_frame(0.)
     assert np.allclose(R0, np.eye(3))
-    nBase = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=base_coords(0.)))
-    oBase = mbs.AddObject(ObjectRigidBody(nodeNumber=nBase, mass=1.0, inertia=[1, 1, 1, 0, 0, 0]))
-    nGround = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
-    mG = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nGround, coordinate=0))
-    ref0 = base_coords(0.)
-    cache = {}
-
-    def make_uf(k):
-        def uf(mbs, t, itemNumber, lOffset):
-            if cache.get('t') != t:
-                cache['t'] = t
-                cache['q'] = base_coords(t)
-            return cache['q'][k] - ref0[k]
-        return uf
-    for k in range(6):
-        mC = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nBase, coordinate=k))
-        mbs.AddObject(CoordinateConstraint(markerNumbers=[mG, mC], offsetUserFunction=make_uf(k)))
+    nBase, oBase = add_prescribed_base(mbs)
 
     hs = L / N
     xj = [(j + 0.5) * hs for j in range(N)] + [L]       # joint positions, then tip
