@@ -31,7 +31,7 @@ class Constraints:
     names: tuple[str, ...]
 
     def residual(self, q: np.ndarray) -> np.ndarray:
-        """Max-norm of A q for each row of q (nt, nu): m or rad (mixed units, each row its own)."""
+        """Max over the rows of |A q| for each row of q (nt, nu), in each row's unit (m, rad, 1, 1/m, 1/m^2)."""
         if not self.names:
             return np.zeros(len(q))
         return np.abs(q @ self.matrix.T).max(axis=1)

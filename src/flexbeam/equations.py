@@ -43,7 +43,7 @@ def _base_terms(I: ModalIntegrals, omega_dot, Om):
 
 
 def motion_stiffness(I: ModalIntegrals, omega_dot, Om, acc_O) -> np.ndarray:
-    """K(omega_dot, Om, a_O), (nu, nu), eqs. 5.5-5.8: softening, Euler, geometric stiffening."""
+    """K(omega_dot, Om, a_O), (nu, nu), eqs. 5.5-5.8 and 5.10: softening, Euler, geometric stiffening."""
     B, T0 = _base_terms(I, omega_dot, Om)
     J = I.J
     # rotatory part, eq. 5.7: -[J wd x] + J [wd x] - W [J w x] + W J W, bilinear terms through Om

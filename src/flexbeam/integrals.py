@@ -31,7 +31,7 @@ class ModalIntegrals:
     H0, H1: (3, nu, nu), int rho R2_c dx and int rho x R2_c dx.
     J: (3,), section rotatory inertia per length (J1, J2, J3), kg m.
     eccentricity: (3,), r0 offset (0, e2, e3), m.
-    biaxial_bending: (nu, nu), int x Phi_2''^T Phi_3'' dx, 1/m: for the second-order twist
+    biaxial_bending: (nu, nu), int x Phi_2''^T Phi_3'' dx, 1/m^2: for the second-order twist
         diagnostic (docs/derivation.md eq. 8.1), not part of the equations of motion.
     """
 

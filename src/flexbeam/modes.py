@@ -116,7 +116,7 @@ class ModalBasis:
 
     The coordinate vector q is the concatenation of the families' coordinates in the order
     s, u2, u3, theta1; a family with zero dynamic modes (axial or torsion) is switched off and has
-    no coordinates. Each phi_kj is zero outside its own family (docs/derivation.md eq. 3.1).
+    no coordinates. Each phi_kj is zero outside its own family (docs/derivation.md eqs. 2.1, 3.1).
     """
 
     length: float

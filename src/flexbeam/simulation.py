@@ -71,7 +71,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
     tip = model.tip.deformation(q)
     status = "completed" if sol.status == 0 else f"stopped at t = {sol.t[-1]:.6g} s: {sol.message}"
-    invalid = ~np.isfinite(tip).all(axis=1) | (np.abs(tip[:, :3]).max(axis=1) > model.beam.length)
+    invalid = ~np.isfinite(tip).all(axis=1) | (np.linalg.norm(tip[:, :3], axis=1) > model.beam.length)
     if invalid.any():
         last = int(np.argmax(invalid))
         status = (f"stopped at t = {sol.t[max(last - 1, 0)]:.6g} s: the tip displacement exceeds the beam length at "
