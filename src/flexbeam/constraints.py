@@ -93,9 +93,8 @@ def null_space_basis(basis: ModalBasis, constraints: Constraints) -> np.ndarray:
     return np.concatenate(blocks, axis=1)
 
 
-def eliminate(eqs: MotionEquations, basis: ModalBasis, constraints: Constraints) -> tuple[MotionEquations, np.ndarray]:
+def eliminate(eqs: MotionEquations, Z: np.ndarray) -> tuple[MotionEquations, np.ndarray]:
     """Reduced equations in eta, q = Z eta (Z from `null_space_basis`); returns (equations, Z)."""
-    Z = null_space_basis(basis, constraints)
     return eqs.map(Z.T, Z), Z
 
 

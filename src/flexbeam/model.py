@@ -74,11 +74,11 @@ class Model:
         integrals = build_integrals(basis, beam)
         full = MotionEquations.build(integrals)
         constraints = boundary_constraints(basis, root, tip, natural_conditions)
+        Z = null_space_basis(basis, constraints)
         if constraint_method == "elimination":
-            eqs, transform = eliminate(full, basis, constraints)
+            eqs, transform = eliminate(full, Z)
         else:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
-        Z = null_space_basis(basis, constraints)
         w2 = eigh(Z.T @ integrals.stiffness @ Z, Z.T @ integrals.mass @ Z, eigvals_only=True)
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
         return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length), frequencies)
