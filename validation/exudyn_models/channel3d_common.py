@@ -4,6 +4,8 @@ import time
 
 import numpy as np
 
+from reference_io import summary  # noqa: F401  (re-exported to the channel3d scripts)
+
 REFDIR = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'reference'))
 
 L = 8.0
@@ -61,16 +63,6 @@ def dedupe(data):
     tgrid = np.round(data[:, 0] / DT_OUT).astype(int)
     _, idx = np.unique(tgrid, return_index=True)
     return data[idx]
-
-
-def summary(data):
-    names = ['tip_u1', 'tip_u2', 'tip_u3', 'tip_theta1']
-    out = []
-    for k, n in enumerate(names):
-        col = data[:, k + 1]
-        i = int(np.argmax(np.abs(col)))
-        out.append('%s: max|.|=%.6e at t=%.2f (value %.6e)' % (n, abs(col[i]), data[i, 0], col[i]))
-    return '\n'.join(out)
 
 
 def write_csv(data, path):

@@ -36,6 +36,7 @@ warnings.filterwarnings('ignore', category=DeprecationWarning)
 import exudyn as exu
 from exudyn.itemInterface import *
 from exudyn.beams import GenerateStraightLineANCFCable2D
+from reference_io import compare, summary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
@@ -183,35 +184,6 @@ def write_csv(data, name):
     return path
 
 
-def summary(data):
-    out = []
-    for k, n in enumerate(NAMES):
-        col = data[:, k + 1]
-        i = int(np.argmax(np.abs(col)))
-        j, m = int(np.argmax(col)), int(np.argmin(col))
-        out.append('%s: max|.|=%.6e at t=%.2f (value %.6e); max %.6e at t=%.2f, min %.6e at t=%.2f'
-                   % (n, abs(col[i]), data[i, 0], col[i], col[j], data[j, 0], col[m], data[m, 0]))
-    return '\n'.join(out)
-
-
-def load(f):
-    return np.loadtxt(f, delimiter=',', skiprows=1) if f.endswith('.csv') else np.load(f)
-
-
-def compare(files):
-    ref = load(files[-1])
-    print('reference', files[-1], 'peaks', ' '.join('%s %.6e' % (n, np.max(np.abs(ref[:, k + 1])))
-                                                    for k, n in enumerate(NAMES)))
-    for f in files[:-1]:
-        d = load(f)
-        n = min(len(d), len(ref))
-        out = []
-        for k, nm in enumerate(NAMES):
-            pk = np.max(np.abs(ref[:n, k + 1]))
-            out.append('%s %.3e%%' % (nm, 100 * np.max(np.abs(d[:n, k + 1] - ref[:n, k + 1])) / pk))
-        print('%-32s %s' % (f, '  '.join(out)))
-
-
 if __name__ == '__main__':
     ap = argparse.ArgumentParser()
     ap.add_argument('--nel', type=int, default=64)
@@ -227,11 +199,11 @@ if __name__ == '__main__':
     ap.add_argument('--compare', nargs='+')
     a = ap.parse_args()
     if a.compare:
-        compare(a.compare)
+        compare(a.compare, NAMES)
         sys.exit(0)
     data, H, wall, ok = run(a.nel, a.h, a.rho, a.tend, a.switch, EI * a.EIfactor, EA * a.EIfactor, a.abstol, a.reltol)
     print('success', ok, 'wall %.1f s, nel %d, h %g, rho %g' % (wall, a.nel, a.h, a.rho))
-    print(summary(data))
+    print(summary(data, NAMES))
     after = H[:, 0] > T_TORQUE + 1e-6
     if np.any(after):
         print('angular momentum after t=5: min %.9e max %.9e (impulse 0.5); max |H-0.5| = %.3e'

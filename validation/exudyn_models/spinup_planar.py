@@ -19,6 +19,7 @@ warnings.filterwarnings('ignore', category=DeprecationWarning)
 import exudyn as exu
 from exudyn.itemInterface import *
 from exudyn.beams import GenerateStraightLineANCFCable2D
+from reference_io import summary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
@@ -119,16 +120,6 @@ def write_csv(data, name):
     np.savetxt(path, data, delimiter=',', fmt='%.9e',
                header='t,tip_u1,tip_u2,tip_u3,tip_theta1', comments='')
     return path
-
-
-def summary(data):
-    names = ['tip_u1', 'tip_u2', 'tip_u3', 'tip_theta1']
-    out = []
-    for k, n in enumerate(names):
-        col = data[:, k + 1]
-        i = int(np.argmax(np.abs(col)))
-        out.append('%s: max|.|=%.6e at t=%.2f (value %.6e)' % (n, abs(col[i]), data[i, 0], col[i]))
-    return '\n'.join(out)
 
 
 if __name__ == '__main__':
