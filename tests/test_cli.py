@@ -53,7 +53,7 @@ BAD = [
     ('tip = "free"', 'tip = "clamped"', "ends.tip = 'clamped' restrains u1(L)"),
     ("output_step = 0.01", "output_step = 30.0", "simulation.output_step must be <= t_end"),
     ("lateral = 5", "lateral = 0", "modes.lateral must be >= 1"),
-    ('kind = "prescribed"', 'kind = "free"', "motion.kind = 'free'"),
+    ('kind = "prescribed"', 'kind = "free"', "motion.base_mass is missing"),
     ("t_end = 20.0", "t_end = 20.0\nstep = 25.0", "simulation.step must be <= t_end"),
     ("t_end = 20.0", 't_end = 20.0\nmethod = "Euler"', "simulation.method must be one of"),
     ('law = "spinup"', 'law = "table"\ntimes = [0.0, 10.0]\nvalues = [0.0, 1.0]', "must cover [0, t_end]"),

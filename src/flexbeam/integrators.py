@@ -35,7 +35,8 @@ class Solution:
     t: (nt,) s; d, v: (nt, n) coordinates and their rates; status 0 = success, -1 = stopped early;
     steps: steps of the final run (None for SciPy's methods, which do not report it);
     rhs_evaluations: evaluations of C, K, f (all runs);
-    step: fixed step used (s) or None; error_estimate: max estimated error / tolerance or None.
+    step: fixed step used (s) or None; error_estimate: max estimated error / tolerance or None;
+    attitude: (nt, 3, 3) base attitude (columns a1, a2, a3 in N) for a free base, else None.
     """
 
     t: np.ndarray
@@ -47,6 +48,7 @@ class Solution:
     rhs_evaluations: int
     step: float | None = None
     error_estimate: float | None = None
+    attitude: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -151,26 +153,27 @@ def _interpolate(grid, d, v, t_out):
     return t, value, slope
 
 
-def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation.
+def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Settings, finish: Callable) -> Solution:
+    """Run on grids of step h0, h0/2, ... until the observed outputs change by less than the tolerance.
 
-    Step doubling compares the observed outputs of successive runs at the nodes of the coarser
-    grid, which the finer grid contains.
+    run(grid) -> (d, v, steps, message, nodes): a fixed-step run on the grid (message non-empty when
+    it stopped early, d and v then hold the nodes reached); finish(grid, d, v, nodes, status, message,
+    steps, evaluations, h, err) -> Solution. Step doubling compares the observed outputs of
+    successive runs at the nodes of the coarser grid, which the finer grid contains.
     """
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
     h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
     evaluations, previous, err = 0, None, None
     for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
-        grid = step_grid(t_end, h0, motion.breakpoints, refine=2**halving)
-        d, v, steps, message = _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf)
+        grid = step_grid(t_end, h0, breakpoints, refine=2**halving)
+        d, v, steps, message, nodes = run(grid)
         evaluations += steps + 1
         h = h0 / 2**halving
         if message:
-            t, di, vi = _interpolate(grid, d, v, t_out)
-            return Solution(t, di, vi, -1, f"generalized_alpha with step {h:.4g} s: {message}", steps, evaluations, h)
+            return finish(grid, d, v, nodes, -1, f"generalized_alpha with step {h:.4g} s: {message}", steps, evaluations, h, err)
         if settings.step:
-            return Solution(*_interpolate(grid, d, v, t_out), 0, "fixed step", steps, evaluations, h)
+            return finish(grid, d, v, nodes, 0, "fixed step", steps, evaluations, h, None)
         y = observe(d)
         if previous is not None:
             tol = settings.rtol * np.abs(y).max(axis=0) + settings.atol
@@ -178,11 +181,21 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
             # least as fast as h (it is 3 times the error for an asymptotic h^2): conservative.
             err = float((np.abs(y[::2] - previous).max(axis=0) / tol).max())
             if err <= 1.0:
-                return Solution(*_interpolate(grid, d, v, t_out), 0, "converged by step doubling", steps, evaluations, h, err)
+                return finish(grid, d, v, nodes, 0, "converged by step doubling", steps, evaluations, h, err)
         previous = y
-    return Solution(*_interpolate(grid, d, v, t_out), -1,
-                    f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {h:.4g} s)",
-                    steps, evaluations, h, err)
+    return finish(grid, d, v, nodes, -1, f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {h:.4g} s)",
+                  steps, evaluations, h, err)
+
+
+def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
+    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation."""
+    def run(grid):
+        return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf) + (None,)
+
+    def finish(grid, d, v, nodes, status, message, steps, evaluations, h, err):
+        return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
+
+    return step_doubling(run, t_out, motion.breakpoints, settings, finish)
 
 
 def _scipy_method(name: str):

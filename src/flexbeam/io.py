@@ -14,6 +14,9 @@ import numpy as np
 from .simulation import Result
 
 RESULT_COLUMNS = ("t", "tip_u1", "tip_u2", "tip_u3", "tip_theta1", "constraint_residual")
+FREE_BASE_COLUMNS = ("omega1", "omega2", "omega3", "base_x", "base_y", "base_z", "base_angle1", "base_angle2",
+                     "base_angle3", "energy", "angular_momentum", "angular_momentum_1", "angular_momentum_2",
+                     "angular_momentum_3", "rigid_omega1", "rigid_omega2", "rigid_omega3")
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -23,16 +26,45 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 def results_table(result: Result) -> tuple[tuple[str, ...], np.ndarray]:
-    """Column names and values (nt, ncol) of results.csv: t (s); tip_u1..3 (m); tip_theta1 (rad); residual."""
+    """Column names and values (nt, ncol) of results.csv: t (s); tip_u1..3 (m); tip_theta1 (rad); residual.
+
+    A free base adds FREE_BASE_COLUMNS (docs/scenarios.md): omega (rad/s, A components), A* position
+    (m, N), attitude angles (rad), energy (J), angular momentum (N m s, N components, and its norm)
+    and the angular velocity of the same base with a rigid beam.
+    """
     data = np.column_stack([result.t, result.tip, result.constraint_residual])
-    return RESULT_COLUMNS, data
+    if result.base is None:
+        return RESULT_COLUMNS, data
+    b = result.base
+    H = b["angular_momentum"]
+    extra = np.column_stack([b["omega"], b["position"], b["angle"], b["energy"], np.linalg.norm(H, axis=1), H,
+                             b["rigid_omega"]])
+    return RESULT_COLUMNS + FREE_BASE_COLUMNS, np.column_stack([data, extra])
+
+
+def _free_base_diagnostics(result: Result, base) -> dict:
+    """Drifts of energy and angular momentum once every load has ended (conserved from then on).
+
+    Measured only when all loads are pulses (or there are none); relative to the first unloaded row.
+    """
+    b, t = result.base, result.t
+    out = {"base_equations": base.base_equations, "unloaded_from_s": None}
+    if any(load.law.kind != "pulse" for load in base.loads):
+        return out
+    quiet = t >= max([0.0] + [load.law.params["end"] for load in base.loads])
+    if quiet.sum() >= 2:
+        E, H = b["energy"][quiet], b["angular_momentum"][quiet]
+        out["unloaded_from_s"] = float(t[quiet][0])
+        out["energy_relative_drift"] = float((E.max() - E.min()) / max(abs(E[0]), 1e-300))
+        out["angular_momentum_relative_drift"] = float(np.linalg.norm(H - H[0], axis=1).max() / max(np.linalg.norm(H[0]), 1e-300))
+    return out
 
 
 def run_record(scenario, result: Result, version: str, wall_time: float) -> dict:
     """The content of run.json: the scenario as understood, status, solver statistics, diagnostics."""
     model, n = scenario.model, len(result.t)
     twist = model.second_order_twist(result.q)
-    return {
+    record = {
         "flexbeam_version": version,
         "scenario_source": scenario.label,
         "scenario": scenario.understood,
@@ -48,6 +80,11 @@ def run_record(scenario, result: Result, version: str, wall_time: float) -> dict
         "wall_time": wall_time,
         "units": "SI: t s; tip_u1, tip_u2, tip_u3 m (base frame a1, a2, a3); tip_theta1 rad",
     }
+    if result.base is not None and n:
+        record["diagnostics"]["free_base"] = _free_base_diagnostics(result, model.motion)
+        record["units"] += ("; omega1..3, rigid_omega1..3 rad/s (base axes); base_x, base_y, base_z m (inertial axes); "
+                            "base_angle1..3 rad; energy J; angular_momentum N m s (inertial axes)")
+    return record
 
 
 def write_results(folder: Path, result: Result, run_info: dict) -> None:

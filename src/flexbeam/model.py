@@ -9,8 +9,10 @@ from scipy.linalg import eigh
 from .beam import Beam
 from .constraints import Constraints, baumgarte, boundary_constraints, eliminate, null_space_basis
 from .equations import MotionEquations
+from .free_base import FreeBase
 from .integrals import ModalIntegrals, build_integrals
 from .modes import ModalBasis
+from .momenta import Momenta
 from .motion import PrescribedMotion
 
 CONSTRAINT_METHODS = ("elimination", "baumgarte")
@@ -40,9 +42,11 @@ class Station:
 
 @dataclass(frozen=True)
 class Model:
-    """A beam on a base in prescribed motion, ready to integrate.
+    """A beam on a base in prescribed motion or on a free base, ready to integrate.
 
-    equations: the second-order system in the integration coordinates eta; q = transform @ eta.
+    equations: the deformation equations in the integration coordinates eta; q = transform @ eta.
+    momenta: for a free base, the momentum tensors of docs/derivation.md eq. 9.2-9.3 in q, to
+        second degree (the equations use them truncated when base_equations = "linear"); else None.
     frequencies: natural frequencies (rad/s) of the constrained beam with the base at rest,
         ascending (from the full modal equations with the constraints eliminated, whatever the
         constraint method).
@@ -50,20 +54,21 @@ class Model:
 
     beam: Beam
     basis: ModalBasis
-    motion: PrescribedMotion
+    motion: PrescribedMotion | FreeBase
     constraints: Constraints
     integrals: ModalIntegrals
     equations: MotionEquations
     transform: np.ndarray
     tip: Station
     frequencies: np.ndarray
+    momenta: Momenta | None = None
 
     @classmethod
     def build(
         cls,
         beam: Beam,
         basis: ModalBasis,
-        motion: PrescribedMotion,
+        motion: PrescribedMotion | FreeBase,
         root: str = "clamped",
         tip: str = "free",
         natural_conditions: str = "natural",
@@ -81,7 +86,28 @@ class Model:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
         w2 = eigh(Z.T @ integrals.stiffness @ Z, Z.T @ integrals.mass @ Z, eigvals_only=True)
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
-        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length), frequencies)
+        momenta = None
+        if isinstance(motion, FreeBase):
+            momenta = Momenta.build(integrals, beam.length, beam.mass_per_length, motion.mass, motion.inertia,
+                                    motion.root_position, order=2)
+        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length),
+                   frequencies, momenta)
+
+    def static_shape(self, tip_u2: float, tip_u3: float) -> np.ndarray:
+        """q of the static deflection (least strain energy) with tip displacements u2, u3 (m), no stretch or twist.
+
+        The shape of a cantilever under a tip force; raises ValueError if the basis cannot reach it.
+        """
+        Z = null_space_basis(self.basis, self.constraints)
+        B = np.stack([self.tip.U2, self.tip.U3]) @ Z
+        target = np.array([tip_u2, tip_u3], float)
+        rows = np.flatnonzero(np.abs(B).max(axis=1) > 0)
+        if np.any(target[np.abs(B).max(axis=1) == 0] != 0):
+            raise ValueError("the modal basis has no lateral coordinate to give the requested tip displacement")
+        K = Z.T @ self.integrals.stiffness @ Z
+        Kinv_Bt = np.linalg.lstsq(K, B[rows].T, rcond=None)[0]
+        eta = Kinv_Bt @ np.linalg.solve(B[rows] @ Kinv_Bt, target[rows])
+        return Z @ eta
 
     def second_order_twist(self, q: np.ndarray) -> np.ndarray | None:
         """Static tip twist (rad) that the neglected torque E (I2 - I3) u2'' u3'' would cause, per row of q.

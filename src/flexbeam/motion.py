@@ -17,6 +17,7 @@ LAW_PARAMETERS = {
     "spinup": ("final_rate", "ramp_time"),
     "sine": ("amplitude", "omega", "phase"),
     "table": ("times", "values"),
+    "pulse": ("value", "start", "end"),
 }
 
 
@@ -45,6 +46,8 @@ class Law:
             return (float(self.params["ramp_time"]),)
         if self.kind == "table":
             return tuple(float(t) for t in self.params["times"])
+        if self.kind == "pulse":
+            return (float(self.params["start"]), float(self.params["end"]))
         return ()
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -54,6 +57,8 @@ class Law:
         zero = np.zeros_like(t)
         if k == "constant":
             return zero + p["value"], zero, zero
+        if k == "pulse":  # value for start <= t < end, else 0 (a load: its derivatives are not used)
+            return np.where((t >= p["start"]) & (t < p["end"]), p["value"], 0.0), zero, zero
         if k == "constant_rate":
             return p["rate"] * t, zero + p["rate"], zero
         if k == "sine":

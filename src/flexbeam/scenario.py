@@ -12,8 +12,11 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from .beam import Beam
 from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS
+from .free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
 from .integrators import METHODS, Settings
 from .model import CONSTRAINT_METHODS, Model
 from .modes import ModalBasis
@@ -141,6 +144,9 @@ BEAM_KEYS = ("length", "mass_per_length", "area", "youngs_modulus", "shear_modul
 MODES_KEYS = ("axial", "lateral", "torsion")
 ENDS_KEYS = ("root", "tip", "natural_conditions")
 MOTION_KEYS = ("kind", "chain")
+FREE_MOTION_KEYS = ("kind", "base_mass", "base_inertia", "root_position", "free_dofs", "initial_angular_velocity",
+                    "initial_velocity", "initial_tip_displacement", "base_equations", "torques", "forces")
+LOAD_LAWS = ("constant", "pulse", "sine", "table")
 SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
                    "baumgarte_alpha", "baumgarte_beta")
 DEFAULT_SETTINGS = Settings()
@@ -219,6 +225,68 @@ def _chain(r: _Reader, motion: dict, t_end: float | None) -> tuple[list[ChainSte
     return steps, understood
 
 
+def _matrix3(r: _Reader, table: dict, key: str, where: str):
+    value = table.get(key)
+    ok = isinstance(value, list) and len(value) == 3 and all(
+        isinstance(row, list) and len(row) == 3 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                       and math.isfinite(v) for v in row) for row in value)
+    if not ok:
+        r.problems.append(f"{where}.{key} must be a 3 x 3 list of finite numbers (kg m^2 about A*, base axes), got {value!r}")
+        return None
+    return [[float(v) for v in row] for row in value]
+
+
+def _loads(r: _Reader, motion: dict, key: str, t_end: float | None) -> tuple[list[BaseLoad], list[dict]]:
+    entries = motion.get(key, [])
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        r.problems.append(f"motion.{key} must be an array of tables ([[motion.{key}]])")
+        return [], []
+    loads, understood = [], []
+    for i, entry in enumerate(entries):
+        where = f"motion.{key}[{i}]"
+        kind = entry.get("law")
+        r.unknown(entry, ("axis", "frame", "law") + LAW_PARAMETERS.get(kind, ()), where)
+        axis = r.choice(entry, "axis", where, (1, 2, 3))
+        frame = r.choice(entry, "frame", where, FRAMES, default="base")
+        law = None
+        if r.choice(entry, "law", where, LOAD_LAWS) is not None:
+            law = _law(r, entry, where, t_end)
+        if law is not None and law.kind == "pulse" and law.params["end"] <= law.params["start"]:
+            r.problems.append(f"{where}: end must be > start, got start = {law.params['start']:g}, end = {law.params['end']:g}")
+            law = None
+        if axis is not None and law is not None:
+            loads.append(BaseLoad(key[:-1], axis, frame, law))
+            understood.append({"axis": axis, "frame": frame, "law": law.kind, **law.params})
+    return loads, understood
+
+
+def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase | None, dict]:
+    where = "motion"
+    r.unknown(motion, FREE_MOTION_KEYS, where)
+    mass = r.number(motion, "base_mass", where, nonneg=True)
+    inertia = _matrix3(r, motion, "base_inertia", where)
+    root = r.vector(motion, "root_position", where, 3, default=[0.0, 0.0, 0.0])
+    dofs = motion.get("free_dofs", list(DOFS))
+    if not (isinstance(dofs, list) and all(isinstance(d, str) for d in dofs)) or len(set(dofs)) != len(dofs):
+        r.problems.append(f"motion.free_dofs must be a list of distinct names from {list(DOFS)}, got {dofs!r}")
+        dofs = None
+    w0 = r.vector(motion, "initial_angular_velocity", where, 3, default=[0.0, 0.0, 0.0])
+    v0 = r.vector(motion, "initial_velocity", where, 3, default=[0.0, 0.0, 0.0])
+    tip0 = r.vector(motion, "initial_tip_displacement", where, 2, default=[0.0, 0.0])
+    equations = r.choice(motion, "base_equations", where, BASE_EQUATIONS, default="linear")
+    torques, torques_u = _loads(r, motion, "torques", t_end)
+    forces, forces_u = _loads(r, motion, "forces", t_end)
+    if None in (mass, inertia, root, dofs, w0, v0, tip0, equations):
+        return None, {}
+    base = FreeBase(mass, np.array(inertia), np.array(root), tuple(dofs), tuple(torques + forces), np.array(w0),
+                    np.array(v0), tuple(tip0), equations)
+    r.problems.extend(f"motion.{p}" for p in base.problems())
+    understood = {"kind": "free", "base_mass": mass, "base_inertia": inertia, "root_position": root, "free_dofs": dofs,
+                  "initial_angular_velocity": w0, "initial_velocity": v0, "initial_tip_displacement": tip0,
+                  "base_equations": equations, "torques": torques_u, "forces": forces_u}
+    return base, understood
+
+
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
@@ -228,8 +296,9 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
     ends_t = r.table(raw, "ends", "ends")
     motion_t = r.table(raw, "motion", "motion")
     sim_t = r.table(raw, "simulation", "simulation")
+    motion_keys = FREE_MOTION_KEYS if motion_t.get("kind") == "free" else MOTION_KEYS
     for table, keys, where in ((beam_t, BEAM_KEYS, "beam"), (modes_t, MODES_KEYS, "modes"), (ends_t, ENDS_KEYS, "ends"),
-                               (motion_t, MOTION_KEYS, "motion"), (sim_t, SIMULATION_KEYS, "simulation")):
+                               (motion_t, motion_keys, "motion"), (sim_t, SIMULATION_KEYS, "simulation")):
         r.unknown(table, keys, where)
 
     modes = {
@@ -285,11 +354,14 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
             r.problems.append(f"simulation.{key} is only used with simulation.constraints = 'baumgarte'")
 
     kind = r.choice(motion_t, "kind", "motion", ("prescribed", "free"))
-    steps, chain_understood = [], []
+    motion, motion_understood = None, {}
     if kind == "free":
-        r.problems.append("motion.kind = 'free' (a free base) is not available in this version; expected 'prescribed'")
+        motion, motion_understood = _free_base(r, motion_t, t_end)
+        if sim["method"] != "generalized_alpha":
+            r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
     elif kind == "prescribed":
         steps, chain_understood = _chain(r, motion_t, t_end)
+        motion, motion_understood = PrescribedMotion(tuple(steps)), {"kind": kind, "chain": chain_understood}
 
     if r.problems:
         raise ScenarioError(r.problems, label)
@@ -298,13 +370,13 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "beam": beam,
         "modes": modes,
         "ends": ends,
-        "motion": {"kind": kind, "chain": chain_understood},
+        "motion": motion_understood,
         "simulation": sim,
     }
     model = Model.build(
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
         ModalBasis(beam["length"], modes["axial"], modes["lateral"], modes["torsion"]),
-        PrescribedMotion(tuple(steps)),
+        motion,
         root=ends["root"],
         tip=ends["tip"],
         natural_conditions=ends["natural_conditions"],

@@ -6,7 +6,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .coupled import CoupledSystem, excited_coordinates
+from .coupled_alpha import coupled_alpha
 from .equations import motion_features
+from .free_base import FreeBase, rotation_vector
 from .integrators import METHODS, Settings
 from .model import Model
 
@@ -17,7 +20,8 @@ class Result:
 
     t: (nt,) s; q, q_dot: (nt, nu) modal coordinates and rates; tip: (nt, 4) tip u1, u2, u3 (m)
     and theta1 (rad); constraint_residual: (nt,) max-norm of A q; status: "completed" or a sentence
-    saying where and why the run stopped; stats: solver statistics.
+    saying where and why the run stopped; stats: solver statistics; base: for a free base, the
+    arrays of `base_history` (angular velocity, position, attitude, energy, angular momentum).
     """
 
     t: np.ndarray
@@ -27,6 +31,7 @@ class Result:
     constraint_residual: np.ndarray
     status: str
     stats: dict
+    base: dict | None = None
 
     @property
     def ok(self) -> bool:
@@ -48,9 +53,46 @@ def initial_step(model: Model, t_end: float) -> float:
     return min(period / 16.0, t_end / 100.0)
 
 
+def _observe_scale(model: Model) -> np.ndarray:
+    """Scales of the observed tip outputs: the twist counts by the displacement it causes at the polar radius of gyration."""
+    b = model.beam
+    return np.array([1.0, 1.0, 1.0, np.sqrt((b.I2 + b.I3) / b.area + b.eccentricity[0] ** 2 + b.eccentricity[1] ** 2)])
+
+
+def _status(sol, tip, length):
+    """Status sentence and the number of valid rows (rows after a non-finite or beyond-length tip are dropped)."""
+    status = "completed" if sol.status == 0 else f"stopped at t = {sol.t[-1]:.6g} s: {sol.message}"
+    invalid = ~np.isfinite(tip).all(axis=1) | (np.linalg.norm(tip[:, :3], axis=1) > length)
+    if not invalid.any():
+        return status, len(tip)
+    last = int(np.argmax(invalid))
+    return (f"stopped at t = {sol.t[max(last - 1, 0)]:.6g} s: the tip displacement exceeds the beam length at "
+            f"t = {sol.t[last]:.6g} s, far outside the small-deformation model (an unstable or divergent response)"), last
+
+
+def _stats(model, method, sol, integrated, wall):
+    return {
+        "method": method,
+        "message": sol.message,
+        "steps": sol.steps,
+        "rhs_evaluations": sol.rhs_evaluations,
+        "step": sol.step,
+        "error_estimate": sol.error_estimate,
+        "coordinates": model.basis.size,
+        "independent_coordinates": model.basis.size - len(model.constraints.names),
+        "integrated_coordinates": integrated,
+        "wall_time_integration": wall,
+    }
+
+
 def simulate(model: Model, t_end: float, output_step: float, method: str = "generalized_alpha",
              settings: Settings | None = None) -> Result:
-    """Integrate the model from rest (q = q' = 0) over [0, t_end] s, output every output_step s."""
+    """Integrate the model over [0, t_end] s, output every output_step s.
+
+    Prescribed motion starts from rest (q = q' = 0); a free base from its initial conditions.
+    """
+    if isinstance(model.motion, FreeBase):
+        return _simulate_free(model, t_end, output_step, method, settings or Settings())
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     settings = settings or Settings()
@@ -62,31 +104,93 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     zero = np.zeros(model.equations.size)
     keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), zero)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
-    if settings.observe is None:  # the twist is measured by the displacement it causes at the polar radius of gyration
-        b = model.beam
-        scale = np.array([1.0, 1.0, 1.0, np.sqrt((b.I2 + b.I3) / b.area + b.eccentricity[0] ** 2 + b.eccentricity[1] ** 2)])
+    if settings.observe is None:
+        scale = _observe_scale(model)
         settings = replace(settings, observe=lambda eta: model.tip.deformation(eta @ Z.T) * scale)
     sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
     tip = model.tip.deformation(q)
-    status = "completed" if sol.status == 0 else f"stopped at t = {sol.t[-1]:.6g} s: {sol.message}"
-    invalid = ~np.isfinite(tip).all(axis=1) | (np.linalg.norm(tip[:, :3], axis=1) > model.beam.length)
-    if invalid.any():
-        last = int(np.argmax(invalid))
-        status = (f"stopped at t = {sol.t[max(last - 1, 0)]:.6g} s: the tip displacement exceeds the beam length at "
-                  f"t = {sol.t[last]:.6g} s, far outside the small-deformation model (an unstable or divergent response)")
-        sol.t, q, q_dot, tip = sol.t[:last], q[:last], q_dot[:last], tip[:last]
-    stats = {
-        "method": method,
-        "message": sol.message,
-        "steps": sol.steps,
-        "rhs_evaluations": sol.rhs_evaluations,
-        "step": sol.step,
-        "error_estimate": sol.error_estimate,
-        "coordinates": model.basis.size,
-        "independent_coordinates": model.basis.size - len(model.constraints.names),
-        "integrated_coordinates": len(keep),
-        "wall_time_integration": wall,
-    }
-    return Result(sol.t, q, q_dot, tip, model.constraints.residual(q), status, stats)
+    status, rows = _status(sol, tip, model.beam.length)
+    stats = _stats(model, method, sol, len(keep), wall)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraints.residual(q[:rows]), status, stats)
+
+
+FREE_METHODS = ("generalized_alpha",)
+
+
+def _simulate_free(model: Model, t_end: float, output_step: float, method: str, settings: Settings) -> Result:
+    """Base and beam integrated together (docs/derivation.md section 9)."""
+    if method not in FREE_METHODS:
+        raise ValueError(f"method {method!r} is not available for a free base; expected one of {', '.join(FREE_METHODS)}")
+    base: FreeBase = model.motion
+    if settings.initial_step is None:
+        settings = replace(settings, initial_step=initial_step(model, t_end))
+    t_out = output_times(t_end, output_step)
+    start = time.perf_counter()
+    momenta = (model.momenta if base.base_equations == "quadratic" else model.momenta.truncated()).map(model.transform)
+    q0 = model.static_shape(*base.initial_tip_displacement)
+    eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
+    keep = excited_coordinates(model.equations, momenta, base, eta0)
+    Z = model.transform[:, keep]
+    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base)
+    rigid = CoupledSystem(model.equations.select(keep[:0]), momenta.select(keep[:0]), base)
+    nb, nr = system.base_size, len(system.rot)
+    v_base = np.concatenate([np.asarray(base.initial_angular_velocity, float)[system.rot],
+                             np.asarray(base.initial_velocity, float)[system.trans]])
+    d0 = np.concatenate([np.zeros(nb), eta0[keep]])
+    v0 = np.concatenate([v_base, np.zeros(len(keep))])
+    L = model.beam.length
+    scale = _observe_scale(model)
+
+    def observe_base(d):  # base rotation increments times L and A* position (m)
+        return np.column_stack([L * d[:, :nr], d[:, nr:nb]])
+
+    def observe(d):  # and the tip outputs (m)
+        return np.column_stack([model.tip.deformation(d[:, nb:] @ Z.T) * scale, observe_base(d)])
+
+    sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), settings if settings.observe else replace(settings, observe=observe))
+    wall = time.perf_counter() - start
+    rigid_sol = coupled_alpha(rigid, t_out, d0[:nb], v_base, np.eye(3), replace(settings, observe=observe_base))
+    q, q_dot = sol.d[:, nb:] @ Z.T, sol.v[:, nb:] @ Z.T
+    tip = model.tip.deformation(q)
+    status, rows = _status(sol, tip, model.beam.length)
+    history = base_history(model, system, sol.d[:rows], sol.v[:rows], sol.attitude[:rows], q[:rows], q_dot[:rows])
+    rigid_omega = np.full((rows, 3), np.nan)  # NaN where the rigid run stopped early
+    m = min(rows, len(rigid_sol.v))
+    rigid_omega[:m] = [rigid.base_vectors(v)[0] for v in rigid_sol.v[:m]]
+    history["rigid_omega"] = rigid_omega
+    stats = _stats(model, method, sol, len(keep), wall)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraints.residual(q[:rows]), status, stats, history)
+
+
+def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict:
+    """Base motion and invariants at the output rows (SI units).
+
+    omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
+    the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
+    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (J); angular_momentum (nt, 3):
+    N components, kg m^2/s, about the system mass centre when all translations are free, else
+    about A*; linear_momentum (nt, 3): N components, kg m/s.
+    """
+    nb, nr = system.base_size, len(system.rot)
+    m, I = model.momenta, model.integrals
+    nt = len(d)
+    omega, position, angle = np.zeros((nt, 3)), np.zeros((nt, 3)), np.zeros((nt, 3))
+    energy, H_out, P_out = np.zeros(nt), np.zeros((nt, 3)), np.zeros((nt, 3))
+    about_G = len(system.trans) == 3
+    for i in range(nt):
+        w, vel = system.base_vectors(v[i])
+        omega[i] = w
+        position[i, system.trans] = d[i, nr:nb]
+        angle[i] = rotation_vector(R[i]) if nr == 3 else 0.0
+        if nr == 1:
+            angle[i, system.rot] = d[i, 0]
+        V = R[i].T @ vel
+        P, H = m.momenta(q[i], q_dot[i], w, V)
+        if about_G:
+            H = H - np.cross(m.first_moment(q[i])[0], P) / m.mass
+        energy[i] = m.kinetic_energy(q[i], q_dot[i], w, V, I.mass) + 0.5 * q[i] @ I.stiffness @ q[i]
+        H_out[i], P_out[i] = R[i] @ H, R[i] @ P
+    return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
+            "angular_momentum": H_out, "linear_momentum": P_out}

@@ -1,0 +1,137 @@
+"""Momenta of the base and beam about the base mass centre, to second order in the modal coordinates.
+
+docs/derivation.md, section 9. With omega (angular velocity of A, rad/s) and V (velocity of A*,
+m/s), both in A components, the linear and angular momenta of base plus beam are
+
+    P = m V + omega x S(q) + S_dot,                 S(q) = S0 + S1 q + 1/2 q^T S2 q          (9.2)
+    H = I(q) omega + S(q) x V + h(q, q'),           I(q) = I0 + I1 q + 1/2 q^T I2 q,
+                                                    h = h1 q' + q^T h2 q'                    (9.3)
+
+S (kg m) is the first mass moment of the beam about A*, I (kg m^2) the inertia of base plus beam
+about A*, h (kg m^2/s) the angular momentum of the deformation rates. `order = 1` keeps the terms
+of degree <= 1 in (q, q') (the seed's base equations), `order = 2` those of degree <= 2 (the exact
+momenta of the second-order kinetic energy T2, whose equations conserve energy and momentum).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .equations import EPS, skew
+from .integrals import ModalIntegrals
+
+E = np.stack([skew(e) for e in np.eye(3)])  # E[k] = skew(e_k)
+
+
+@dataclass(frozen=True)
+class Momenta:
+    """The tensors of eqs. 9.2-9.3 (SI units), in some coordinates of size n.
+
+    mass: m (kg, base plus beam); S0: (3,); S1: (3, n); S2: (3, n, n) symmetric in the last two;
+    I0: (3, 3); I1: (n, 3, 3); I2: (n, n, 3, 3) symmetric in the first two;
+    h1: (3, n); h2: (3, n, n); beam_mass (kg).
+    """
+
+    mass: float
+    beam_mass: float
+    S0: np.ndarray
+    S1: np.ndarray
+    S2: np.ndarray
+    I0: np.ndarray
+    I1: np.ndarray
+    I2: np.ndarray
+    h1: np.ndarray
+    h2: np.ndarray
+
+    @classmethod
+    def build(cls, I: ModalIntegrals, length: float, mass_per_length: float, base_mass: float,
+              base_inertia: np.ndarray, root_position: np.ndarray, order: int = 1) -> "Momenta":
+        """Tensors from the modal integrals; root_position: O from A* (m, A components)."""
+        mB = mass_per_length * length
+        d = np.asarray(root_position, float)
+        ecc = I.eccentricity
+        c = d + np.array([length / 2, ecc[1], ecc[2]])  # beam mass centre from A*, undeformed
+        S0 = mB * c
+        # Y_ab = int rho rbar_a R1_b, Z_ab = int rho rbar_a R2_b with rbar = d + (x, e2, e3) (eq. 9.4)
+        Y = d[:, None, None] * I.F0[None] + ecc[:, None, None] * I.F0[None]
+        Y[0] += I.F1
+        Z = d[:, None, None, None] * I.H0[None] + ecc[:, None, None, None] * I.H0[None]
+        Z[0] += I.H1
+        Q0 = mB * np.outer(c, c) + np.diag([mB * length**2 / 12.0, 0.0, 0.0])
+        Q1 = Y + Y.transpose(1, 0, 2)
+        Q2 = I.N + I.N.transpose(1, 0, 2, 3) + Z + Z.transpose(1, 0, 2, 3)
+        J = I.J
+        Jd = np.diag(J)
+        eye = np.eye(3)
+
+        def inertia(Q):  # tr(Q) 1 - Q, with the 3 x 3 indices first
+            return np.einsum("aa...,bc->bc...", Q, eye) - Q
+
+        I0 = np.asarray(base_inertia, float) + inertia(Q0) + length * Jd
+        commutator = np.stack([Ek @ Jd - Jd @ Ek for Ek in E])  # skew(e_k) J - J skew(e_k)
+        I1 = np.moveaxis(inertia(Q1), 2, 0) + np.einsum("kj,kab->jab", I.FR, commutator)
+        # second-order part of C J C^T: sum_kl theta_k theta_l T_kl (eq. 9.6)
+        T = np.einsum("kab,lbc,cd->klad", E, E, Jd) / 2 + np.einsum("ab,kbc,lcd->klad", Jd, E, E) / 2
+        T -= np.einsum("kab,bc,lcd->klad", E, Jd, E)
+        for (k, l), sign, axis in (((1, 2), -0.5, 0), ((0, 2), 0.5, 1), ((0, 1), -0.5, 2)):
+            T[k, l] += sign * commutator[axis]
+        NRs = I.NR + I.NR.transpose(1, 0, 2, 3)  # NR_kl + NR_lk
+        I2 = np.moveaxis(inertia(Q2), (2, 3), (0, 1)) + np.einsum("klij,klab->ijab", NRs, T)
+        h1 = np.einsum("abc,bci->ai", EPS, Y) + J[:, None] * I.FR
+        h2 = np.einsum("abc,bcij->aij", EPS, Z + I.N)
+        h2 += np.einsum("abc,c,bcij->aij", EPS, J, I.NR) - np.einsum("abc,a,bcij->aij", EPS, J, I.NR)
+        h2[0] -= J[0] * I.NR[2, 1]
+        h2[1] += J[1] * I.NR[2, 0]
+        h2[2] -= J[2] * I.NR[1, 0]
+        momenta = cls(base_mass + mB, mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
+        return momenta if order == 2 else momenta.truncated()
+
+    def truncated(self) -> "Momenta":
+        """The momenta to first degree in (q, q'): the second-degree tensors set to zero."""
+        return replace(self, S2=np.zeros_like(self.S2), I2=np.zeros_like(self.I2), h2=np.zeros_like(self.h2))
+
+    def map(self, Z: np.ndarray) -> "Momenta":
+        """The tensors in coordinates eta with q = Z eta (Z: (nu, n))."""
+        return replace(
+            self,
+            S1=self.S1 @ Z,
+            S2=np.einsum("cij,ik,jl->ckl", self.S2, Z, Z),
+            I1=np.einsum("jab,jk->kab", self.I1, Z),
+            I2=np.einsum("ijab,ik,jl->klab", self.I2, Z, Z),
+            h1=self.h1 @ Z,
+            h2=np.einsum("cij,ik,jl->ckl", self.h2, Z, Z),
+        )
+
+    def select(self, keep: np.ndarray) -> "Momenta":
+        """The tensors of the coordinates `keep` only."""
+        k2 = np.ix_(keep, keep)
+        return replace(self, S1=self.S1[:, keep], S2=self.S2[(slice(None),) + k2], I1=self.I1[keep],
+                       I2=self.I2[k2], h1=self.h1[:, keep], h2=self.h2[(slice(None),) + k2])
+
+    # --- evaluation at a state (single instant; q, qd: (n,)) ---
+    def first_moment(self, q):
+        """S(q), kg m (eq. 9.2), and the matrix dS/dq = S1 + q^T S2 (3, n)."""
+        dS = self.S1 + self.S2 @ q
+        return self.S0 + (self.S1 + 0.5 * (self.S2 @ q)) @ q, dS
+
+    def inertia(self, q):
+        """I(q), kg m^2, about A*, A components (eq. 9.3)."""
+        return self.I0 + np.tensordot(q, self.I1 + 0.5 * np.tensordot(q, self.I2, 1), 1)
+
+    def rate_coupling(self, q):
+        """dh/dq' = h1 + q^T h2, (3, n)."""
+        return self.h1 + np.tensordot(q, self.h2, axes=(0, 1))
+
+    def momenta(self, q, qd, omega, V):
+        """(P, H): linear (kg m/s) and angular (kg m^2/s, about A*) momentum, A components."""
+        S, dS = self.first_moment(q)
+        P = self.mass * V + np.cross(omega, S) + dS @ qd
+        H = self.inertia(q) @ omega + np.cross(S, V) + self.rate_coupling(q) @ qd
+        return P, H
+
+    def kinetic_energy(self, q, qd, omega, V, M):
+        """T2 (J): the kinetic energy to second degree in (q, q'); M: the modal mass matrix."""
+        S, dS = self.first_moment(q)
+        T = 0.5 * omega @ self.inertia(q) @ omega + omega @ np.cross(S, V) + omega @ (self.rate_coupling(q) @ qd)
+        return T + 0.5 * self.mass * V @ V + V @ (dS @ qd) + 0.5 * qd @ M @ qd
