@@ -1,5 +1,6 @@
-"""Build of the compiled generalized-alpha step loop; everything else is in pyproject.toml."""
+"""Build of the compiled step loops (prescribed motion, free base); everything else is in pyproject.toml."""
 from Cython.Build import cythonize
 from setuptools import Extension, setup
 
-setup(ext_modules=cythonize([Extension("flexbeam._alpha_kernel", ["src/flexbeam/_alpha_kernel.pyx"])]))
+KERNELS = ("_alpha_kernel", "_coupled_kernel")
+setup(ext_modules=cythonize([Extension(f"flexbeam.{k}", [f"src/flexbeam/{k}.pyx"]) for k in KERNELS]))

@@ -7,8 +7,8 @@ translations, N components; eta''). At a state they satisfy
 
 with the beam rows the deformation equations of section 5 (linear in eta, with the base motion
 (omega, omega_dot, a_O) now unknown) and the base rows the momentum balances (eq. 9.7-9.8).
-`CoupledSystem.assemble` forms Mz and g from the precomputed stacks and tensors: a few dense
-array operations, no loop over modes or quadrature points.
+The compiled kernel (flexbeam._coupled_kernel) forms Mz and g from the precomputed stacks and
+tensors at each Newton iterate; this module holds the system's data and what is computed once.
 """
 from __future__ import annotations
 
@@ -16,21 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .equations import SYMMETRIC_PAIRS, MotionEquations, skew
+from ._coupled_kernel import Kernel
+from .equations import SYMMETRIC_PAIRS, MotionEquations
 from .free_base import FreeBase
 from .momenta import Momenta
 
 _PAIR_I, _PAIR_J = (np.array(ix) for ix in zip(*SYMMETRIC_PAIRS))
-
-
-@dataclass(frozen=True)
-class Assembly:
-    """Mz (n, n), g (n,), and the tangent damping and stiffness used in the Newton iteration matrix."""
-
-    mass: np.ndarray
-    rhs: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -70,65 +61,27 @@ class CoupledSystem:
         vel[self.trans] = v[nr : nr + nt]
         return omega, vel
 
-    def assemble(self, t: float, R: np.ndarray, d: np.ndarray, v: np.ndarray, z: np.ndarray) -> Assembly:
-        """Mz, g and tangents at time t (s) for attitude R (columns a1..a3 in N), coordinates d, speeds v.
-
-        z, the current estimate of the accelerations, enters only the tangent stiffness.
-        """
+    def kernel(self) -> Kernel:
+        """The compiled equations and step loop (flexbeam._coupled_kernel) on this system's arrays."""
         e, m = self.eqs, self.momenta
-        nb, n = self.base_size, e.size
-        nr = len(self.rot)
-        omega, _ = self.base_vectors(v)
-        wd, acc = np.zeros(3), np.zeros(3)
-        wd[self.rot] = z[:nr]
-        acc[self.trans] = z[nr:nb]
-        eta, eta_d = d[nb:], v[nb:]
-        rho_O = self.base.root_position
-        force, torque = self.base.loads_at(t, R)
+        c = np.ascontiguousarray
+        arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)
+        tensors = (m.S0, m.S1, m.S2, m.I0, m.I1, m.I2, m.h1, m.h2, self.base.root_position)
+        return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
+                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_))
 
-        # deformation rows (eq. 9.9): M eta'' + sum_m c_m (K_m eta - f_m) + C(omega) eta' + K0 eta = 0,
-        # c = (omega_dot, pairs of omega, a_O), a_O = R^T a* + omega_dot x rho_O + omega x omega x rho_O
-        G = e.stiffness @ eta - e.forcing  # (12, n)
-        pairs = omega[_PAIR_I] * omega[_PAIR_J]
-        Om = np.outer(omega, omega)
-        centripetal = Om @ rho_O - np.trace(Om) * rho_O
-        C = e.damping0 + np.tensordot(omega, e.damping, 1)
-        g_q = -(C @ eta_d + e.stiffness0 @ eta + pairs @ G[3:9] + centripetal @ G[9:12])
-        A_w = G[0:3].T - G[9:12].T @ skew(rho_O)  # coefficient of omega_dot
-        A_a = G[9:12].T @ R.T  # coefficient of a* (N components)
+    def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
+        """The 12 load components at the times t, (nt, 12): force (base axes, inertial axes), torque (base, inertial).
 
-        # base rows (eq. 9.7, 9.8)
-        S, dS = m.first_moment(eta)
-        Iq = m.inertia(eta)
-        Hc = m.rate_coupling(eta)
-        h = Hc @ eta_d
-        S_dot = dS @ eta_d
-        I_dot = np.tensordot(eta_d, m.I1 + np.tensordot(eta, m.I2, 1), 1)
-        quad_h = np.einsum("i,aij,j->a", eta_d, m.h2, eta_d)
-        quad_S = np.einsum("i,aij,j->a", eta_d, m.S2, eta_d)
-        Hw = Iq @ omega + h
-        g_rot = torque - (I_dot @ omega + np.cross(omega, Hw) + quad_h)
-        g_tr = force - R @ (quad_S + 2.0 * np.cross(omega, S_dot) + np.cross(omega, np.cross(omega, S)))
-        skS = skew(S)
-
-        full = np.zeros((6 + n, 6 + n))
-        full[0:3, 0:3], full[0:3, 3:6], full[0:3, 6:] = Iq, skS @ R.T, Hc
-        full[3:6, 0:3], full[3:6, 3:6], full[3:6, 6:] = -R @ skS, m.mass * np.eye(3), R @ dS
-        full[6:, 0:3], full[6:, 3:6], full[6:, 6:] = A_w, A_a, e.mass
-        rhs = np.concatenate([g_rot, g_tr, g_q])
-
-        # tangents: the deformation block of section 5 at the current motion, and the gyroscopic
-        # derivative of omega x H for the base rotation
-        a_O = R.T @ acc + np.cross(wd, rho_O) + centripetal
-        c = np.concatenate([wd, pairs, a_O])
-        damp = np.zeros_like(full)
-        stiff = np.zeros_like(full)
-        damp[6:, 6:] = C
-        damp[0:3, 0:3] = I_dot + skew(omega) @ Iq - skew(Hw)
-        stiff[6:, 6:] = e.stiffness0 + np.tensordot(c, e.stiffness, 1)
-        keep = np.concatenate([self.rot, 3 + self.trans, 6 + np.arange(n)])
-        sub = np.ix_(keep, keep)
-        return Assembly(full[sub], rhs[keep], damp[sub], stiff[sub])
+        left: at a breakpoint of a load law (a pulse's ends), take the limit from the left.
+        """
+        out = np.zeros((len(t), 12))
+        jumps = np.isin(t, self.base.breakpoints)
+        tt = np.where(jumps, np.nextafter(t, -np.inf), t) if left else t
+        for load in self.base.loads:
+            slot = (0 if load.kind == "force" else 6) + (0 if load.frame == "base" else 3) + load.axis - 1
+            out[:, slot] += load.law.evaluate(tt)[0]
+        return out
 
 
 def excited_coordinates(eqs: MotionEquations, momenta: Momenta, base: FreeBase, initial: np.ndarray) -> np.ndarray:
@@ -173,8 +126,8 @@ def rest_frequencies(system: CoupledSystem) -> np.ndarray:
     from scipy.linalg import eig
 
     n, nb = system.size, system.base_size
-    asm = system.assemble(0.0, np.eye(3), np.zeros(n), np.zeros(n), np.zeros(n))
+    mass = system.kernel().equations(np.zeros(12), np.eye(3), np.zeros(n), np.zeros(n))[0]
     K = np.zeros((n, n))
     K[nb:, nb:] = system.eqs.stiffness0
-    w2 = eig(K, asm.mass, right=False)
+    w2 = eig(K, mass, right=False)
     return np.sort(np.sqrt(np.clip(w2.real, 0.0, None)))

@@ -1,0 +1,349 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.coupled_alpha).
+
+`Kernel.assemble` forms Mz z = g (the same equations as flexbeam.coupled.CoupledSystem.assemble,
+written as loops over the precomputed tensors), and `Kernel.march` takes the Arnold-Bruls
+generalized-alpha steps with a Newton iteration per step. Dense LU by LAPACK from SciPy.
+Matrices are stored row-major; LAPACK then sees their transposes, so the solves use trans = "T".
+"""
+from libc.math cimport cos, isfinite, sin, sqrt, fabs
+from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
+
+import numpy as np
+
+cdef int[6] PI = [0, 1, 2, 0, 0, 1]
+cdef int[6] PJ = [0, 1, 2, 1, 2, 2]
+
+
+cdef inline void cross(const double* a, const double* b, double* out) noexcept nogil:
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+cdef inline void skew(const double* v, double* K) noexcept nogil:
+    K[0] = 0.0; K[1] = -v[2]; K[2] = v[1]
+    K[3] = v[2]; K[4] = 0.0; K[5] = -v[0]
+    K[6] = -v[1]; K[7] = v[0]; K[8] = 0.0
+
+
+cdef void turn(const double[:, ::1] R, const double* phi, double[:, ::1] out) noexcept nogil:
+    """out = R exp(skew(phi)) (Rodrigues)."""
+    cdef double K[9]
+    cdef double E[9]
+    cdef double a = sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]), c1, c2
+    cdef int i, j, k
+    skew(phi, K)
+    if a < 1e-8:
+        c1, c2 = 1.0, 0.5
+    else:
+        c1, c2 = sin(a) / a, (1.0 - cos(a)) / (a * a)
+    for i in range(3):
+        for j in range(3):
+            E[3 * i + j] = (1.0 if i == j else 0.0) + c1 * K[3 * i + j]
+            for k in range(3):
+                E[3 * i + j] += c2 * K[3 * i + k] * K[3 * k + j]
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = R[i, 0] * E[j] + R[i, 1] * E[3 + j] + R[i, 2] * E[6 + j]
+
+
+cdef class Kernel:
+    cdef int n, nr, nt, nb, N
+    cdef double mass
+    cdef const double[:, ::1] M, D0, K0, Fs, S1, h1, I0
+    cdef const double[:, :, ::1] Cs, Ks, S2, h2, I1
+    cdef const double[:, :, :, ::1] I2
+    cdef const double[::1] S0, rho
+    cdef const long[::1] rot, trans
+    cdef double[:, ::1] G, C, Tj, dS, Hc, A, It
+    cdef double[::1] rhs, eta, etad
+    cdef double[:, ::1] R1
+    cdef int[::1] piv
+
+    def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans):
+        self.M, self.D0, self.Cs, self.K0, self.Ks, self.Fs = M, D0, Cs, K0, Ks, Fs
+        self.mass, self.S0, self.S1, self.S2, self.I0, self.I1, self.I2, self.h1, self.h2 = mass, S0, S1, S2, I0, I1, I2, h1, h2
+        self.rho, self.rot, self.trans = rho, rot, trans
+        self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
+        self.nb = self.nr + self.nt
+        self.N = self.nb + self.n
+        n, N = self.n, self.N
+        self.G, self.C, self.Tj = np.zeros((12, n)), np.zeros((n, n)), np.zeros((n, 9))
+        self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
+        self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
+        self.rhs, self.eta, self.etad = np.zeros(N), np.zeros(n), np.zeros(n)
+        self.R1 = np.zeros((3, 3))
+        self.piv = np.zeros(N, dtype=np.intc)
+
+    cdef void assemble(self, const double* load, const double[:, ::1] R, const double* d, const double* v,
+                       const double* z, bint tangent, double cv, double cd) noexcept nogil:
+        """A = Mz, rhs = g at the state (d, v, attitude R); with tangent, It = Mz + cv Ct + cd Kt."""
+        cdef int n = self.n, nr = self.nr, nt = self.nt, nb = self.nb, N = self.N
+        cdef int i, j, k, m, a, b, c, r
+        cdef double w[3]
+        cdef double wd[3]
+        cdef double acc[3]
+        cdef double F[3]
+        cdef double tq[3]
+        cdef double Om[9]
+        cdef double cen[3]
+        cdef double pairs[6]
+        cdef double S[3]
+        cdef double Sd[3]
+        cdef double Iq[9]
+        cdef double Idot[9]
+        cdef double h[3]
+        cdef double qh[3]
+        cdef double qS[3]
+        cdef double Hw[3]
+        cdef double t1[3]
+        cdef double t2[3]
+        cdef double t3[3]
+        cdef double skS[9]
+        cdef double skr[9]
+        cdef double skw[9]
+        cdef double grot[3]
+        cdef double gtr[3]
+        cdef double feat[12]
+        cdef double x, y, tr
+        for a in range(3):
+            w[a] = 0.0; wd[a] = 0.0; acc[a] = 0.0
+        for i in range(nr):
+            w[self.rot[i]] = v[i]
+            wd[self.rot[i]] = z[i]
+        for i in range(nt):
+            acc[self.trans[i]] = z[nr + i]
+        for i in range(n):
+            self.eta[i] = d[nb + i]
+            self.etad[i] = v[nb + i]
+        # loads: force (base, inertial), torque (base, inertial)
+        for a in range(3):
+            F[a] = load[3 + a] + R[a, 0] * load[0] + R[a, 1] * load[1] + R[a, 2] * load[2]
+            tq[a] = load[6 + a] + R[0, a] * load[9] + R[1, a] * load[10] + R[2, a] * load[11]
+        # deformation rows
+        for m in range(12):
+            for i in range(n):
+                x = -self.Fs[m, i]
+                for j in range(n):
+                    x = x + self.Ks[m, i, j] * self.eta[j]
+                self.G[m, i] = x
+        for i in range(n):
+            for j in range(n):
+                self.C[i, j] = self.D0[i, j] + w[0] * self.Cs[0, i, j] + w[1] * self.Cs[1, i, j] + w[2] * self.Cs[2, i, j]
+        for a in range(3):
+            for b in range(3):
+                Om[3 * a + b] = w[a] * w[b]
+        tr = Om[0] + Om[4] + Om[8]
+        for a in range(3):
+            cen[a] = Om[3 * a] * self.rho[0] + Om[3 * a + 1] * self.rho[1] + Om[3 * a + 2] * self.rho[2] - tr * self.rho[a]
+        for k in range(6):
+            pairs[k] = w[PI[k]] * w[PJ[k]]
+        skew(&self.rho[0], skr)
+        for i in range(n):
+            x = 0.0
+            for j in range(n):
+                x = x + self.C[i, j] * self.etad[j] + self.K0[i, j] * self.eta[j]
+            for k in range(6):
+                x = x + pairs[k] * self.G[3 + k, i]
+            for c in range(3):
+                x = x + cen[c] * self.G[9 + c, i]
+            r = nb + i
+            self.rhs[r] = -x
+            for j in range(nr):
+                a = self.rot[j]
+                y = self.G[a, i]
+                for c in range(3):
+                    y = y - self.G[9 + c, i] * skr[3 * c + a]
+                self.A[r, j] = y
+            for j in range(nt):
+                b = self.trans[j]
+                self.A[r, nr + j] = self.G[9, i] * R[b, 0] + self.G[10, i] * R[b, 1] + self.G[11, i] * R[b, 2]
+            for j in range(n):
+                self.A[r, nb + j] = self.M[i, j]
+        # base rows: first moment, inertia, rate coupling
+        for c in range(3):
+            S[c] = self.S0[c]
+            Sd[c] = 0.0
+            qS[c] = 0.0
+            h[c] = 0.0
+            qh[c] = 0.0
+            for i in range(n):
+                x = self.S1[c, i]
+                y = self.h1[c, i]
+                for j in range(n):
+                    x = x + self.S2[c, i, j] * self.eta[j]
+                    y = y + self.eta[j] * self.h2[c, j, i]
+                    qS[c] = qS[c] + self.etad[i] * self.S2[c, i, j] * self.etad[j]
+                    qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
+                self.dS[c, i] = x
+                self.Hc[c, i] = y
+                S[c] = S[c] + 0.5 * (self.S1[c, i] + x) * self.eta[i]
+                Sd[c] = Sd[c] + x * self.etad[i]
+                h[c] = h[c] + y * self.etad[i]
+        for k in range(9):
+            Iq[k] = self.I0[k // 3, k % 3]
+            Idot[k] = 0.0
+        for j in range(n):
+            for k in range(9):
+                x = self.I1[j, k // 3, k % 3]
+                for i in range(n):
+                    x = x + self.I2[j, i, k // 3, k % 3] * self.eta[i]
+                Iq[k] = Iq[k] + 0.5 * (self.I1[j, k // 3, k % 3] + x) * self.eta[j]
+                Idot[k] = Idot[k] + x * self.etad[j]
+        for a in range(3):
+            Hw[a] = Iq[3 * a] * w[0] + Iq[3 * a + 1] * w[1] + Iq[3 * a + 2] * w[2] + h[a]
+        cross(w, Hw, t1)
+        for a in range(3):
+            grot[a] = tq[a] - (Idot[3 * a] * w[0] + Idot[3 * a + 1] * w[1] + Idot[3 * a + 2] * w[2] + t1[a] + qh[a])
+        cross(w, Sd, t1)
+        cross(w, S, t2)
+        cross(w, t2, t3)
+        for c in range(3):
+            t2[c] = qS[c] + 2.0 * t1[c] + t3[c]
+        for a in range(3):
+            gtr[a] = F[a] - (R[a, 0] * t2[0] + R[a, 1] * t2[1] + R[a, 2] * t2[2])
+        skew(S, skS)
+        for r in range(nr):
+            a = self.rot[r]
+            self.rhs[r] = grot[a]
+            for j in range(nr):
+                self.A[r, j] = Iq[3 * a + self.rot[j]]
+            for j in range(nt):
+                b = self.trans[j]
+                self.A[r, nr + j] = skS[3 * a] * R[b, 0] + skS[3 * a + 1] * R[b, 1] + skS[3 * a + 2] * R[b, 2]
+            for j in range(n):
+                self.A[r, nb + j] = self.Hc[a, j]
+        for r in range(nt):
+            b = self.trans[r]
+            self.rhs[nr + r] = gtr[b]
+            for j in range(nr):
+                a = self.rot[j]
+                self.A[nr + r, j] = -(R[b, 0] * skS[a] + R[b, 1] * skS[3 + a] + R[b, 2] * skS[6 + a])
+            for j in range(nt):
+                self.A[nr + r, nr + j] = self.mass if j == r else 0.0
+            for j in range(n):
+                self.A[nr + r, nb + j] = R[b, 0] * self.dS[0, j] + R[b, 1] * self.dS[1, j] + R[b, 2] * self.dS[2, j]
+        if not tangent:
+            return
+        # iteration matrix: Mz + cv Ct + cd Kt
+        for i in range(N):
+            for j in range(N):
+                self.It[i, j] = self.A[i, j]
+        for i in range(n):
+            for j in range(n):
+                self.It[nb + i, nb + j] += cv * self.C[i, j] + cd * self.K0[i, j]
+        for a in range(3):
+            feat[a] = wd[a]
+            t1[a] = R[0, a] * acc[0] + R[1, a] * acc[1] + R[2, a] * acc[2]
+        cross(wd, &self.rho[0], t2)
+        for k in range(6):
+            feat[3 + k] = pairs[k]
+        for a in range(3):
+            feat[9 + a] = t1[a] + t2[a] + cen[a]
+        for m in range(12):
+            if feat[m] != 0.0:
+                x = cd * feat[m]
+                for i in range(n):
+                    for j in range(n):
+                        self.It[nb + i, nb + j] += x * self.Ks[m, i, j]
+        skew(w, skw)
+        for r in range(nr):
+            a = self.rot[r]
+            for j in range(nr):
+                b = self.rot[j]
+                # d(omega x H)/d(omega) = skew(w) Iq - skew(Hw), and Idot
+                x = Idot[3 * a + b]
+                for k in range(3):
+                    x = x + skw[3 * a + k] * Iq[3 * k + b]
+                if a != b:
+                    x = x - (Hw[3 - a - b] * (1.0 if (b - a + 3) % 3 == 2 else -1.0))
+                self.It[r, j] += cv * x
+
+    def equations(self, load, R, d, v, z=None, double cv=0.0, double cd=0.0):
+        """(Mz, g, iteration matrix Mz + cv Ct + cd Kt) at a state, as arrays (Python entry).
+
+        load: the 12 load components (see `march`); R: attitude; d, v: coordinates and speeds;
+        z: accelerations (only the tangent stiffness depends on them; default 0).
+        """
+        cdef double[::1] ld = np.ascontiguousarray(load, float)
+        cdef double[:, ::1] Rv = np.ascontiguousarray(R, float)
+        cdef double[::1] dv = np.ascontiguousarray(d, float), vv = np.ascontiguousarray(v, float)
+        cdef double[::1] zv = np.zeros(self.N) if z is None else np.ascontiguousarray(z, float)
+        self.assemble(&ld[0], Rv, &dv[0], &vv[0], &zv[0], True, cv, cd)
+        return np.array(self.A), np.array(self.rhs), np.array(self.It)
+
+    def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
+              const signed char[::1] restart, double am, double af, double gamma, double beta,
+              double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R):
+        """Advance node 0 to nodes 1..len(h); returns (steps done, code): 0 ok, 1 non-finite, 2 Newton failed.
+
+        loads[k], loads_right[k]: the 12 load components at node k from the left and from the right
+        (force base, force inertial, torque base, torque inertial); restart[k]: recompute the
+        accelerations at node k (a load jumps there). d, v: (len(h) + 1, N); R: (len(h) + 1, 3, 3).
+        """
+        cdef int N = self.N, nr = self.nr, one = 1, info = 0, k, i, it, k2
+        cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
+        cdef double[::1] z = np.zeros(N), a = np.zeros(N), zn = np.zeros(N), ac = np.zeros(N)
+        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), d1 = np.zeros(N), v1 = np.zeros(N), r = np.zeros(N)
+        cdef double phi[3]
+        cdef char trans_t = b"T"
+        for k in range(h.shape[0]):
+            hk = h[k]
+            if k == 0 or restart[k]:  # consistent accelerations at the start and after a load jump
+                self.assemble(&loads_right[k, 0], R[k], &d[k, 0], &v[k, 0], &z[0], False, 0.0, 0.0)
+                for i in range(N):
+                    for it in range(N):
+                        self.It[i, it] = self.A[i, it]
+                    r[i] = self.rhs[i]
+                dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
+                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                for i in range(N):
+                    z[i] = r[i]
+                    a[i] = r[i]
+            for i in range(N):
+                bd[i] = hk * v[k, i] + hk * hk * (0.5 - beta) * a[i]
+                bv[i] = v[k, i] + hk * (1.0 - gamma) * a[i]
+                ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
+                zn[i] = z[i]
+            for it in range(maxit):
+                for i in range(N):
+                    a[i] = ca * zn[i] + ac[i]  # a_{n+1} for this iterate (a_n is folded into bd, bv, ac)
+                    d1[i] = d[k, i] + bd[i] + hk * hk * beta * a[i]
+                    v1[i] = bv[i] + hk * gamma * a[i]
+                for i in range(3):
+                    phi[i] = 0.0
+                for i in range(nr):
+                    phi[self.rot[i]] = d1[i] - d[k, i]
+                turn(R[k], phi, self.R1)
+                self.assemble(&loads[k + 1, 0], self.R1, &d1[0], &v1[0], &zn[0], it == 0, gamma * hk * ca, beta * hk * hk * ca)
+                if it == 0:
+                    dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
+                for i in range(N):
+                    err = -self.rhs[i]
+                    for k2 in range(N):
+                        err = err + self.A[i, k2] * zn[k2]
+                    r[i] = -err
+                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                err, zmax = 0.0, 0.0
+                for i in range(N):
+                    zn[i] = zn[i] + r[i]
+                    err = max(err, fabs(r[i]))
+                    zmax = max(zmax, fabs(zn[i]))
+                if not isfinite(err):
+                    return k, 1
+                if err <= tol * zmax:
+                    break
+            else:
+                return k, 2
+            for i in range(N):
+                a[i] = ca * zn[i] + ac[i]
+                d[k + 1, i] = d[k, i] + bd[i] + hk * hk * beta * a[i]
+                v[k + 1, i] = bv[i] + hk * gamma * a[i]
+                z[i] = zn[i]
+            for i in range(3):
+                phi[i] = 0.0
+            for i in range(nr):
+                phi[self.rot[i]] = d[k + 1, i] - d[k, i]
+            turn(R[k], phi, R[k + 1])
+        return h.shape[0], 0
