@@ -89,3 +89,54 @@ def test_run_that_fails_midway_keeps_its_rows(tmp_path):
     assert info["status"].startswith("stopped at t = ")
     rows = list(csv.reader((out / "results.csv").open()))
     assert 2 < len(rows) < 2002
+
+
+FREE_BASE_COLUMNS = ["omega1", "omega2", "omega3", "base_x", "base_y", "base_z", "base_angle1", "base_angle2",
+                     "base_angle3", "energy", "angular_momentum"]
+
+
+def test_satellite_writes_the_free_base_columns(tmp_path):
+    out = tmp_path / "sat"
+    p = flexbeam("run", "satellite", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.reader((out / "results.csv").open()))
+    header = rows[0]
+    assert header[: len(CONTRACT_COLUMNS)] == CONTRACT_COLUMNS and set(FREE_BASE_COLUMNS) <= set(header)
+    assert len(rows) == 1 + 401
+    last = dict(zip(header, map(float, rows[-1])))
+    assert last["angular_momentum"] == pytest.approx(0.5, rel=1e-6)
+    assert last["rigid_omega3"] == pytest.approx(0.5 / 663.3333548, rel=1e-9)
+    info = json.loads((out / "run.json").read_text())
+    assert info["scenario"]["motion"]["free_dofs"] == ["rz"]
+    assert info["diagnostics"]["free_base"]["energy_relative_drift"] < 1e-3
+
+
+FREE_BAD = [
+    ('free_dofs = ["rz"]', 'free_dofs = ["rx", "rz"]', "two rotations (rx, rz) are free"),
+    ('free_dofs = ["rz"]', 'free_dofs = ["rz", "spin"]', "unknown ['spin']"),
+    ("[0.0, 50.0, 0.0]", "[0.0, 50.0, 1.0]", "base_inertia must be symmetric"),
+    ("[0.0, 50.0, 0.0]", "[0.0, -50.0, 0.0]", "base_inertia must be positive definite"),
+    ("[0.0, 0.0, 130.0]", "[0.0, 0.0, 160.0]", "breaks the triangle inequality"),
+    ('free_dofs = ["rz"]', 'free_dofs = ["x", "rz"]\nbase_mass = 0.0', "base_mass must be > 0 when a translation is free"),
+    ("axis = 3                 # base axis", "axis = 1", "motion.torques[0]: a torque along base axis 1 acts on degrees of freedom held fixed: rx, ry"),
+    ("[[motion.torques]]", "[[motion.forces]]", "motion.forces[0]: a force along base axis 3 acts on degrees of freedom held fixed: z"),
+    ("initial_angular_velocity = [0.0, 0.0, 0.0]", "initial_angular_velocity = [0.1, 0.0, 0.0]",
+     "initial_angular_velocity[0] = 0.1 rad/s is about rx, which is held fixed"),
+    ("end = 5.0                # s", "end = 0.0", "end must be > start"),
+    ('law = "pulse"', 'law = "spinup"', "motion.torques[0].law must be one of: constant, pulse, sine, table"),
+    ('kind = "free"', 'kind = "free"\nchain = []', "motion.chain is not a known key"),
+]
+
+
+@pytest.mark.parametrize("old, new, message", FREE_BAD, ids=[b[2][:30] for b in FREE_BAD])
+def test_bad_free_base_names_the_key_and_writes_nothing(tmp_path, old, new, message):
+    text = builtin_text("satellite")
+    assert old in text
+    text = text.replace(old, new, 1)
+    if "base_mass = 0.0" in new:
+        text = text.replace("base_mass = 100.0", "", 1)
+    out = tmp_path / "out"
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
+    assert p.returncode == 2
+    assert message in p.stderr
+    assert not out.exists()

@@ -77,7 +77,7 @@ class FreeBase:
     initial_angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     initial_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     initial_tip_displacement: tuple[float, float] = (0.0, 0.0)
-    base_equations: str = "linear"
+    base_equations: str = "quadratic"
 
     @property
     def rotation_axes(self) -> np.ndarray:
@@ -118,8 +118,8 @@ class FreeBase:
         for i, load in enumerate(self.loads):
             held = self._held(load)
             if held:
-                out.append(f"{load.kind}s[{i}]: a {load.kind} along {load.frame} axis {load.axis} acts on {held}, which is "
-                           f"held fixed (free_dofs = {list(self.free_dofs)})")
+                out.append(f"{load.kind}s[{i}]: a {load.kind} along {load.frame} axis {load.axis} acts on degrees of freedom "
+                           f"held fixed: {held} (free_dofs = {list(self.free_dofs)})")
         w0, v0 = np.asarray(self.initial_angular_velocity, float), np.asarray(self.initial_velocity, float)
         for k in range(3):
             if w0[k] != 0 and k not in rot:

@@ -273,7 +273,7 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
     w0 = r.vector(motion, "initial_angular_velocity", where, 3, default=[0.0, 0.0, 0.0])
     v0 = r.vector(motion, "initial_velocity", where, 3, default=[0.0, 0.0, 0.0])
     tip0 = r.vector(motion, "initial_tip_displacement", where, 2, default=[0.0, 0.0])
-    equations = r.choice(motion, "base_equations", where, BASE_EQUATIONS, default="linear")
+    equations = r.choice(motion, "base_equations", where, BASE_EQUATIONS, default="quadratic")
     torques, torques_u = _loads(r, motion, "torques", t_end)
     forces, forces_u = _loads(r, motion, "forces", t_end)
     if None in (mass, inertia, root, dofs, w0, v0, tip0, equations):

@@ -1,0 +1,160 @@
+"""The free base: conservation, impulse-momentum, rigid limit, frequencies, and the satellite against Exudyn.
+
+Independent references: the closed-form rigid body, a finite-element hub-beam model written in
+tests/hub_beam_fe.py (its own tests check it against closed forms), and the geometrically
+nonlinear Exudyn models of validation/exudyn_models/satellite.py (validation/README.md).
+"""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexbeam import Beam, ModalBasis
+from flexbeam.coupled import CoupledSystem, rest_frequencies
+from flexbeam.free_base import FreeBase
+from flexbeam.model import Model
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import simulate
+
+from hub_beam_fe import hub_beam_frequencies
+
+REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"
+SATELLITE, _ = load("satellite")
+# kg m^2: base, plus the rigid beam about A* (root at A*), plus its sections' rotatory inertia L (rho/A) I3
+J_RIGID = 130.0 + 0.2 * 20.0**3 / 3.0 + 20.0 * 0.2 / 9.3e-5 * 5e-10
+
+
+def run(raw):
+    sc = parse(raw)
+    return simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+
+
+def satellite(**motion):
+    raw = copy.deepcopy(SATELLITE)
+    raw["motion"].update(motion)
+    return raw
+
+
+def percent_of_peak(value, ref):
+    return 100.0 * np.abs(value - ref).max() / np.abs(ref).max()
+
+
+@pytest.fixture(scope="module")
+def builtin_run():
+    return run(SATELLITE)
+
+
+def test_satellite_matches_exudyn(builtin_run):
+    """validation.md V4, rotation about a3 only: within 1 % of peak (issue: 2 %); measured 0.5 %."""
+    r = builtin_run
+    ref = np.loadtxt(REFERENCE / "satellite_rz.csv", delimiter=",", skiprows=1)
+    assert r.ok and np.allclose(r.t, ref[:, 0])
+    assert percent_of_peak(r.base["omega"][:, 2], ref[:, 1]) < 1.0
+    assert percent_of_peak(r.base["angle"][:, 2], ref[:, 2]) < 1.0
+    assert percent_of_peak(r.tip[:, 1], ref[:, 4]) < 1.0
+    # what is known of it: omega3 between -2.2e-3 and 3.7e-3 rad/s, the maximum near 68 s
+    w = r.base["omega"][:, 2]
+    assert w.max() == pytest.approx(3.69e-3, rel=0.01) and w.min() == pytest.approx(-2.18e-3, rel=0.01)
+    assert r.t[np.argmax(w)] == pytest.approx(68.0, abs=1.0)
+
+
+def test_rigid_result_and_impulse(builtin_run):
+    """The rigid beam: omega = tau t / J up to 5 s, then 0.5 / J (impulse-momentum, exact when the pulse
+    end is a step boundary); the flexible system's angular momentum is 0.5 N m s from then on."""
+    r = builtin_run
+    t, rigid = r.t, r.base["rigid_omega"][:, 2]
+    expected = np.where(t < 5.0, 0.1 * t, 0.5) / J_RIGID
+    np.testing.assert_allclose(rigid, expected, rtol=1e-12, atol=1e-15)
+    H = r.base["angular_momentum"][t >= 5.0, 2]
+    np.testing.assert_allclose(H, 0.5, rtol=1e-6)  # integration error of the flexible run, not the impulse
+
+
+def test_translating_satellite_matches_exudyn():
+    """Base free in x, y and rz with the root 2 m from A*: the base's mass-centre motion comes from the
+    second-degree (foreshortening) terms, which the quadratic base equations keep."""
+    r = run(satellite(free_dofs=["x", "y", "rz"], root_position=[2.0, 0.0, 0.0]))
+    ref = np.loadtxt(REFERENCE / "satellite_xyrz_d2.csv", delimiter=",", skiprows=1)
+    assert r.ok
+    columns = {"omega3": r.base["omega"][:, 2], "base_angle": r.base["angle"][:, 2], "base_x": r.base["position"][:, 0],
+               "base_y": r.base["position"][:, 1], "tip_u1": r.tip[:, 0], "tip_u2": r.tip[:, 1]}
+    names = "t,omega3,base_angle,base_x,base_y,tip_u1,tip_u2".split(",")
+    for name, value in columns.items():
+        assert percent_of_peak(value, ref[:, names.index(name)]) < 2.0, name
+    # no external force: the system's linear momentum stays zero
+    assert np.abs(r.base["linear_momentum"]).max() < 1e-5
+
+
+SPINNING = dict(free_dofs=["x", "y", "z", "rx", "ry", "rz"], root_position=[0.5, 0.2, -0.1],
+                base_inertia=[[100.0, 5.0, -3.0], [5.0, 80.0, 2.0], [-3.0, 2.0, 130.0]],
+                initial_angular_velocity=[0.01, -0.02, 0.05], initial_velocity=[0.1, 0.0, -0.05],
+                initial_tip_displacement=[0.5, -0.25], torques=[])
+
+
+def spinning(equations, step):
+    raw = satellite(**SPINNING, base_equations=equations)
+    raw["beam"]["eccentricity"] = [0.01, -0.02]
+    raw["simulation"].update(t_end=60.0, step=step)
+    r = run(raw)
+    assert r.ok
+    E, H, P = r.base["energy"], r.base["angular_momentum"], r.base["linear_momentum"]
+    drift = lambda x: np.abs(x - x[0]).max() / np.abs(x[0]).max()  # noqa: E731
+    return r, drift(E), drift(H), drift(P)
+
+
+def test_quadratic_base_equations_conserve():
+    """No load, all six degrees of freedom free, a spinning eccentric beam: with base_equations =
+    "quadratic" the equations are Lagrange's for T2 + V, so energy, angular momentum about the system
+    mass centre and linear momentum are invariants of the equations; what drifts is the time
+    discretisation alone: small, and falling as the step is refined."""
+    drifts = [spinning("quadratic", h)[1:] for h in (0.05, 0.025)]
+    for coarse, fine in zip(*drifts):
+        assert coarse < 1e-6 and fine < 0.6 * coarse
+
+
+def test_linear_base_equations_drift_at_the_linearisation_order():
+    """With the seed's base equations (first degree in q), the second-degree invariants drift by
+    O(deflection / L): a property of the model, not of the step (it does not fall with h)."""
+    r, *coarse = spinning("linear", 0.05)
+    _, *fine = spinning("linear", 0.025)
+    bound = np.linalg.norm(r.tip[:, :3], axis=1).max() / 20.0
+    for c, f in zip(coarse, fine):
+        assert c < bound and abs(c - f) < 0.05 * c
+
+
+def test_rigid_limit():
+    """A stiffer beam follows the rigid solution: the base angle's difference falls as 1 / E (a static
+    deflection), its rate's as 1 / sqrt(E) (the velocity kick of the torque steps excites the first
+    flexible mode, whose frequency grows as sqrt(E)). Measured ratios for E x 10: 10.0 and 2.6."""
+    angle, rate = [], []
+    for factor in (1e2, 1e3):
+        raw = copy.deepcopy(SATELLITE)
+        raw["beam"]["youngs_modulus"] *= factor
+        raw["simulation"]["t_end"] = 40.0
+        r = run(raw)
+        t, rigid = r.t, r.base["rigid_omega"][:, 2]
+        theta = np.where(t < 5.0, 0.05 * t**2, 1.25 + 0.5 * (t - 5.0)) / J_RIGID  # tau t^2 / 2J, then 0.5 (t - 2.5) / J
+        angle.append(np.abs(r.base["angle"][:, 2] - theta).max() / theta.max())
+        rate.append(np.abs(r.base["omega"][:, 2] - rigid).max() / rigid.max())
+    assert angle[0] < 0.05 and 8.0 < angle[0] / angle[1] < 12.0
+    assert 2.0 < rate[0] / rate[1] < 4.0
+
+
+@pytest.mark.parametrize("dofs, root", [(("rz",), (0.0, 0.0, 0.0)), (("x", "y", "rz"), (2.0, 0.0, 0.0)),
+                                        (("x", "y", "z", "rx", "ry", "rz"), (0.5, 0.2, -0.1))])
+def test_rest_frequencies_match_finite_elements(dofs, root):
+    """Unsupported (or partly supported) base plus beam, linearised about rest, against the FE model:
+    the 8 lowest flexible frequencies within 3e-4 with 8 lateral modes (measured 1e-6 to 2e-4)."""
+    beam = Beam(length=20.0, mass_per_length=0.2, area=9.3e-5, youngs_modulus=1e10, I2=4e-10, I3=5e-10,
+                torsion_constant=1.2e-9, shear_modulus=5e9, eccentricity=(0.0, 0.0), rotatory_inertia=False)
+    J = np.array([[100.0, 5.0, -3.0], [5.0, 80.0, 2.0], [-3.0, 2.0, 130.0]])
+    fe = hub_beam_frequencies(20.0, 0.2, 1e10 * 9.3e-5, 1e10 * 4e-10, 1e10 * 5e-10, 5e9 * 1.2e-9,
+                              0.2 / 9.3e-5 * 9e-10, 100.0, J, np.array(root), dofs, n_elements=60, count=8)
+    base = FreeBase(100.0, J, np.array(root), dofs)
+    model = Model.build(beam, ModalBasis(20.0, 3, 8, 3), base)
+    w = rest_frequencies(CoupledSystem(model.equations, model.momenta.map(model.transform), base))
+    rigid = w[w < 1e-6]
+    assert len(rigid) == len(dofs)  # one rigid-body mode per free degree of freedom
+    np.testing.assert_allclose(w[len(dofs):][:8], fe, rtol=3e-4)
