@@ -158,3 +158,22 @@ def test_rest_frequencies_match_finite_elements(dofs, root):
     rigid = w[w < 1e-6]
     assert len(rigid) == len(dofs)  # one rigid-body mode per free degree of freedom
     np.testing.assert_allclose(w[len(dofs):][:8], fe, rtol=3e-4)
+
+
+def test_initial_deflection():
+    """A free vibration from a tip displacement and from a mode: the beam starts there, at rest, and
+    with no load the energy stays constant and the angular momentum about the free axis a3 = n3 zero
+    (its other components are not conserved: the held rotations rx, ry take reaction torques).
+    rho_inf = 1: without numerical damping (the default 0.8 removes 1.5e-4 of the energy here, that
+    of the higher modes the static shape contains and the step does not resolve)."""
+    for motion in (dict(initial_tip_displacement=[0.4, -0.2]), dict(initial_mode_amplitudes=[0.0, 0.0, 0.3])):
+        raw = satellite(torques=[], **motion)
+        raw["simulation"].update(t_end=50.0, rho_inf=1.0)
+        r = run(raw)
+        expected = [0.4, -0.2] if "initial_tip_displacement" in motion else None
+        if expected:
+            np.testing.assert_allclose(r.tip[0, 1:3], expected, rtol=1e-12)
+        else:
+            assert np.abs(r.tip[0, :3]).max() == pytest.approx(0.3, rel=1e-12)
+        assert np.abs(r.base["angular_momentum"][:, 2]).max() < 1e-7
+        assert np.ptp(r.base["energy"]) < 1e-6 * r.base["energy"][0]

@@ -65,7 +65,9 @@ class FreeBase:
     mass: kg; inertia: (3, 3) kg m^2 about A*, base axes; root_position: O from A*, m, base axes;
     free_dofs: subset of DOFS; loads: BaseLoad; initial_angular_velocity: rad/s, base axes;
     initial_velocity: m/s of A*, inertial axes; initial_tip_displacement: (u2, u3) of the tip, m, base
-    axes, given by the static shape under a tip force (the beam starts at rest in it); base_equations: "linear" (momenta to first degree
+    axes, given by the static shape under a tip force (the beam starts at rest in it);
+    initial_mode_amplitudes: amplitudes of the natural modes at rest (m or rad at the tip, see
+    Model.modal_deflection), added to it; base_equations: "linear" (momenta to first degree
     in the deformation, the seed's equations) or "quadratic" (to second degree: conservative).
     """
 
@@ -77,6 +79,7 @@ class FreeBase:
     initial_angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     initial_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     initial_tip_displacement: tuple[float, float] = (0.0, 0.0)
+    initial_mode_amplitudes: tuple[float, ...] = ()
     base_equations: str = "quadratic"
 
     @property

@@ -109,6 +109,24 @@ class Model:
         eta = Kinv_Bt @ np.linalg.solve(B[rows] @ Kinv_Bt, target[rows])
         return Z @ eta
 
+    def modal_deflection(self, amplitudes) -> np.ndarray:
+        """q of a sum of natural modes at rest (ascending frequency), amplitudes[k] times mode k.
+
+        Each mode is scaled so that the largest in magnitude of its tip values s, u2, u3 (m) and
+        theta1 (rad) is +1: an amplitude is the mode's tip displacement (or twist).
+        """
+        amplitudes = np.asarray(amplitudes, float)
+        if not amplitudes.size:
+            return np.zeros(self.basis.size)
+        Z = null_space_basis(self.basis, self.constraints)
+        if len(amplitudes) > Z.shape[1]:
+            raise ValueError(f"{len(amplitudes)} mode amplitudes given, the model has {Z.shape[1]} modes")
+        _, phi = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.integrals.mass @ Z)
+        shapes = Z @ phi[:, : len(amplitudes)]
+        tip = np.stack([self.tip.S, self.tip.U2, self.tip.U3, self.tip.T]) @ shapes
+        largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]
+        return shapes @ (amplitudes / largest)
+
     def second_order_twist(self, q: np.ndarray) -> np.ndarray | None:
         """Static tip twist (rad) that the neglected torque E (I2 - I3) u2'' u3'' would cause, per row of q.
 

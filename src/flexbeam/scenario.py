@@ -145,7 +145,8 @@ MODES_KEYS = ("axial", "lateral", "torsion")
 ENDS_KEYS = ("root", "tip", "natural_conditions")
 MOTION_KEYS = ("kind", "chain")
 FREE_MOTION_KEYS = ("kind", "base_mass", "base_inertia", "root_position", "free_dofs", "initial_angular_velocity",
-                    "initial_velocity", "initial_tip_displacement", "base_equations", "torques", "forces")
+                    "initial_velocity", "initial_tip_displacement", "initial_mode_amplitudes", "base_equations",
+                    "torques", "forces")
 LOAD_LAWS = ("constant", "pulse", "sine", "table")
 SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
                    "baumgarte_alpha", "baumgarte_beta")
@@ -273,17 +274,22 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
     w0 = r.vector(motion, "initial_angular_velocity", where, 3, default=[0.0, 0.0, 0.0])
     v0 = r.vector(motion, "initial_velocity", where, 3, default=[0.0, 0.0, 0.0])
     tip0 = r.vector(motion, "initial_tip_displacement", where, 2, default=[0.0, 0.0])
+    modes0 = motion.get("initial_mode_amplitudes", [])
+    if not (isinstance(modes0, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                             for v in modes0)):
+        r.problems.append(f"motion.initial_mode_amplitudes must be a list of finite numbers (m or rad at the tip), got {modes0!r}")
+        modes0 = None
     equations = r.choice(motion, "base_equations", where, BASE_EQUATIONS, default="quadratic")
     torques, torques_u = _loads(r, motion, "torques", t_end)
     forces, forces_u = _loads(r, motion, "forces", t_end)
-    if None in (mass, inertia, root, dofs, w0, v0, tip0, equations):
+    if None in (mass, inertia, root, dofs, w0, v0, tip0, modes0, equations):
         return None, {}
     base = FreeBase(mass, np.array(inertia), np.array(root), tuple(dofs), tuple(torques + forces), np.array(w0),
-                    np.array(v0), tuple(tip0), equations)
+                    np.array(v0), tuple(tip0), tuple(float(a) for a in modes0), equations)
     r.problems.extend(f"motion.{p}" for p in base.problems())
     understood = {"kind": "free", "base_mass": mass, "base_inertia": inertia, "root_position": root, "free_dofs": dofs,
                   "initial_angular_velocity": w0, "initial_velocity": v0, "initial_tip_displacement": tip0,
-                  "base_equations": equations, "torques": torques_u, "forces": forces_u}
+                  "initial_mode_amplitudes": [float(a) for a in modes0], "base_equations": equations, "torques": torques_u, "forces": forces_u}
     return base, understood
 
 
@@ -384,5 +390,10 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         baumgarte_alpha=sim["baumgarte_alpha"],
         baumgarte_beta=sim["baumgarte_beta"],
     )
+    if isinstance(motion, FreeBase):
+        independent = model.basis.size - len(model.constraints.names)
+        if len(motion.initial_mode_amplitudes) > independent:
+            raise ScenarioError([f"motion.initial_mode_amplitudes has {len(motion.initial_mode_amplitudes)} values; the "
+                                 f"model has {independent} modes (expected at most that many)"], label)
     settings = Settings(rtol=sim["rtol"], atol=sim["atol"], step=sim.get("step"), rho_inf=sim["rho_inf"])
     return Scenario(model, t_end, output_step, sim["method"], settings, understood, label)

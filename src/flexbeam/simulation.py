@@ -129,7 +129,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
     momenta = (model.momenta if base.base_equations == "quadratic" else model.momenta.truncated()).map(model.transform)
-    q0 = model.static_shape(*base.initial_tip_displacement)
+    q0 = model.static_shape(*base.initial_tip_displacement) + model.modal_deflection(base.initial_mode_amplitudes)
     eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
     keep = excited_coordinates(model.equations, momenta, base, eta0)
     Z = model.transform[:, keep]
