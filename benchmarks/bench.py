@@ -5,8 +5,10 @@ repeats), steps and right-hand-side evaluations at the default tolerance; the sa
 a 100 times tighter tolerance and the default's deviation from it in % of peak of each tip output;
 a run with twice the tolerance (to show the speed at about 1 % accuracy); a run with twice the
 modes of every family (the modal convergence of the scenario's choice); and, as a baseline
-measured in the same run, SciPy's Radau at the default tolerance. Last, the wall time of the
-whole `flexbeam run spinup` process, start-up included.
+measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
+first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
+finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
+wall time of the whole `flexbeam run spinup` process, start-up included.
 
     python benchmarks/bench.py [--repeats 7]
 """
@@ -27,9 +29,10 @@ from dataclasses import replace  # noqa: E402
 import numpy as np  # noqa: E402
 
 from flexbeam import simulate  # noqa: E402
+from flexbeam.coupled import CoupledSystem, excited_coordinates  # noqa: E402
+from flexbeam.free_base import rotation_from_vector  # noqa: E402
 from flexbeam.scenario import builtin_names, load, parse  # noqa: E402
-
-OUTPUTS = ("tip_u1", "tip_u2", "tip_u3", "tip_theta1")
+from flexbeam.simulation import Result, output_times  # noqa: E402
 
 
 def best_of(repeats, fn):
@@ -41,12 +44,64 @@ def best_of(repeats, fn):
     return min(times), result
 
 
+def outputs(result) -> dict:
+    """The compared outputs: tip u1, u2, u3, theta1 and, for a free base, omega1..3."""
+    out = {name: result.tip[:, i] for i, name in enumerate(("u1", "u2", "u3", "theta1"))}
+    if result.base is not None:
+        out.update({f"omega{k + 1}": result.base["omega"][:, k] for k in range(3)})
+    return out
+
+
 def deviation(result, reference):
-    """Max |result - reference| over the history, in % of the reference's peak, per tip output."""
-    peak = np.abs(reference.tip).max(axis=0)
-    got = np.stack([np.interp(reference.t, result.t, result.tip[:, i]) for i in range(4)], axis=1)
-    dev = np.abs(got - reference.tip).max(axis=0) / np.where(peak > 1e-9, peak, np.inf) * 100
-    return " ".join(f"{name[4:]}={d:.3f}%" for name, d in zip(OUTPUTS, dev) if np.isfinite(d) and peak[OUTPUTS.index(name)] > 1e-9)
+    """Max |result - reference| over the history, in % of the reference's peak, per output."""
+    got, ref = outputs(result), outputs(reference)
+    parts = []
+    for name, r in ref.items():
+        peak = np.abs(r).max()
+        if peak > 1e-9:
+            parts.append(f"{name}={np.abs(np.interp(reference.t, result.t, got[name]) - r).max() / peak * 100:.3f}%")
+    return " ".join(parts)
+
+
+def radau_free(sc):
+    """Baseline for a free base with at most one free rotation: SciPy Radau on y = (d, v)."""
+    from scipy.integrate import solve_ivp
+
+    model, base = sc.model, sc.model.motion
+    momenta = (model.momenta if base.base_equations == "quadratic" else model.momenta.truncated()).map(model.transform)
+    keep = excited_coordinates(model.equations, momenta, base, np.zeros(model.equations.size))
+    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base)
+    kernel, n, nr = system.kernel(), system.size, len(system.rot)
+    if nr > 1:
+        return None
+
+    def rhs(t, y):
+        phi = np.zeros(3)
+        phi[system.rot] = y[:nr]
+        R = rotation_from_vector(phi)
+        load = system.load_table(np.array([t]), left=False)[0]
+        A, g, _ = kernel.equations(load, R, y[:n], y[n:])
+        return np.concatenate([y[n:], np.linalg.solve(A, g)])
+
+    y0 = np.zeros(2 * n)
+    y0[n: n + nr] = np.asarray(base.initial_angular_velocity)[system.rot]
+    t_out = output_times(sc.t_end, sc.output_step)
+    edges = [0.0] + [b for b in base.breakpoints if 0.0 < b < sc.t_end] + [sc.t_end]
+    ts, ys, nfev = [], [], 0
+    for a, b in zip(edges[:-1], edges[1:]):  # restart at load jumps
+        inside = t_out[(t_out >= a) & (t_out <= b)]
+        sol = solve_ivp(rhs, (a, b), y0, method="Radau", t_eval=inside, rtol=sc.settings.rtol, atol=sc.settings.atol)
+        nfev += sol.nfev
+        y0 = sol.y[:, -1]
+        keep_t = inside < b if b < sc.t_end else np.ones(len(inside), bool)
+        ts.append(sol.t[keep_t])
+        ys.append(sol.y[:, keep_t])
+    t, y = np.concatenate(ts), np.concatenate(ys, axis=1).T
+    Z = model.transform[:, keep]
+    q = y[:, system.base_size:n] @ Z.T
+    omega = np.zeros((len(t), 3))
+    omega[:, system.rot] = y[:, n: n + nr]
+    return Result(t, q, q, model.tip.deformation(q), np.zeros(len(t)), "completed", {"rhs_evaluations": nfev}, {"omega": omega})
 
 
 def main():
@@ -67,7 +122,8 @@ def main():
         doubled = dict(raw, modes={k: 2 * v for k, v in sc.understood["modes"].items()})
         fine_modes = parse(doubled, label)
         modes_ref = simulate(fine_modes.model, sc.t_end, sc.output_step, "generalized_alpha", tight_settings)
-        radau_wall, radau = best_of(1, lambda: run(sc.settings, "Radau"))
+        free = sc.understood["motion"]["kind"] == "free"
+        radau_wall, radau = best_of(1, lambda: radau_free(sc) if free else run(sc.settings, "Radau"))
         print(f"\n{name} ({sc.t_end:g} s simulated, {default.stats['integrated_coordinates']} coordinates integrated "
               f"of {default.stats['coordinates']}), model build {build_time * 1e3:.1f} ms")
         print(f"  default  rtol={sc.settings.rtol:g}: {wall * 1e3:8.2f} ms, {default.stats['steps']} steps, "
@@ -78,8 +134,9 @@ def main():
         print(f"  loose    rtol={loose_settings.rtol:g}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
               f"vs tight: {deviation(loose, tight)}")
         print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref)}")
-        print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
-              f"evaluations; vs tight: {deviation(radau, tight)}")
+        if radau is not None:
+            print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
+                  f"evaluations; vs tight: {deviation(radau, tight)}")
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "flexbeam", "run", "spinup", "--out", tmp]
         proc_time, _ = best_of(3, lambda: subprocess.run(cmd, check=True, capture_output=True))

@@ -28,12 +28,6 @@ NEWTON_TOL = 1e-10  # relative change of z that ends the iteration
 NEWTON_MAX = 25
 
 
-def _attitude(system: CoupledSystem, R: np.ndarray, delta_rot: np.ndarray) -> np.ndarray:
-    phi = np.zeros(3)
-    phi[system.rot] = delta_rot
-    return R @ rotation_from_vector(phi)
-
-
 def _run(system: CoupledSystem, kernel, grid, d0, v0, R0, rho_inf: float):
     """Fixed-grid run by the compiled loop; returns (d, v, steps done, message, attitudes R at the nodes)."""
     am, af, gamma, beta = _alpha_parameters(rho_inf)
@@ -54,7 +48,9 @@ def _attitude_at(system: CoupledSystem, grid, d, Rs, t, d_out):
     nr = len(system.rot)
     last = len(d) - 1
     i = np.clip(np.searchsorted(grid[: last + 1], t, side="right") - 1, 0, max(last - 1, 0))
-    return np.stack([_attitude(system, Rs[j], d_out[m, :nr] - d[j, :nr]) for m, j in enumerate(i)])
+    phi = np.zeros((len(t), 3))
+    phi[:, system.rot] = d_out[:, :nr] - d[i, :nr]
+    return Rs[i] @ rotation_from_vector(phi)
 
 
 def coupled_alpha(system: CoupledSystem, t_out: np.ndarray, d0, v0, R0, settings: Settings) -> Solution:

@@ -30,17 +30,18 @@ class BaseLoad:
     law: Law
 
 
-def _skew(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
 def rotation_from_vector(phi: np.ndarray) -> np.ndarray:
-    """exp(skew(phi)) by Rodrigues' formula: the rotation by |phi| rad about phi."""
-    angle = float(np.linalg.norm(phi))
-    K = _skew(phi)
-    if angle < 1e-8:
-        return np.eye(3) + K + 0.5 * K @ K
-    return np.eye(3) + np.sin(angle) / angle * K + (1.0 - np.cos(angle)) / angle**2 * K @ K
+    """exp(skew(phi)) by Rodrigues' formula: the rotation by |phi| rad about phi; phi (..., 3) -> (..., 3, 3)."""
+    phi = np.asarray(phi, float)
+    angle = np.linalg.norm(phi, axis=-1)[..., None, None]
+    K = np.zeros(phi.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -phi[..., 2], phi[..., 1], -phi[..., 0]
+    K = K - np.swapaxes(K, -1, -2)
+    small = angle < 1e-8
+    safe = np.where(small, 1.0, angle)
+    c1 = np.where(small, 1.0, np.sin(safe) / safe)
+    c2 = np.where(small, 0.5, (1.0 - np.cos(safe)) / safe**2)
+    return np.eye(3) + c1 * K + c2 * (K @ K)
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:

@@ -48,7 +48,8 @@ def _free_base_diagnostics(result: Result, base) -> dict:
     Measured only when all loads are pulses (or there are none); relative to the first unloaded row.
     """
     b, t = result.base, result.t
-    out = {"base_equations": base.base_equations, "unloaded_from_s": None}
+    out = {"base_equations": base.base_equations, "rest_frequencies_rad_s": [float(w) for w in b["rest_frequencies"][:6]],
+           "unloaded_from_s": None}
     if any(load.law.kind != "pulse" for load in base.loads):
         return out
     quiet = t >= max([0.0] + [load.law.params["end"] for load in base.loads])

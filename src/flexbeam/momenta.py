@@ -109,29 +109,34 @@ class Momenta:
         return replace(self, S1=self.S1[:, keep], S2=self.S2[(slice(None),) + k2], I1=self.I1[keep],
                        I2=self.I2[k2], h1=self.h1[:, keep], h2=self.h2[(slice(None),) + k2])
 
-    # --- evaluation at a state (single instant; q, qd: (n,)) ---
+    # --- evaluation at states: q, qd (..., n), omega, V (..., 3) ---
     def first_moment(self, q):
-        """S(q), kg m (eq. 9.2), and the matrix dS/dq = S1 + q^T S2 (3, n)."""
-        dS = self.S1 + self.S2 @ q
-        return self.S0 + (self.S1 + 0.5 * (self.S2 @ q)) @ q, dS
+        """S(q), kg m (eq. 9.2), and dS/dq = S1 + q^T S2, (..., 3, n)."""
+        dS = self.S1 + np.einsum("cij,...j->...ci", self.S2, q)
+        return self.S0 + np.einsum("...ci,...i->...c", self.S1 + dS, q) / 2, dS
 
     def inertia(self, q):
-        """I(q), kg m^2, about A*, A components (eq. 9.3)."""
-        return self.I0 + np.tensordot(q, self.I1 + 0.5 * np.tensordot(q, self.I2, 1), 1)
+        """I(q), kg m^2, about A*, A components (eq. 9.3), (..., 3, 3)."""
+        n = self.I1.shape[0]
+        quad = np.einsum("...i,...iab->...ab", q, (q @ self.I2.reshape(n, 9 * n)).reshape(q.shape[:-1] + (n, 3, 3)))
+        return self.I0 + np.einsum("...j,jab->...ab", q, self.I1) + quad / 2
 
     def rate_coupling(self, q):
-        """dh/dq' = h1 + q^T h2, (3, n)."""
-        return self.h1 + np.tensordot(q, self.h2, axes=(0, 1))
+        """dh/dq' = h1 + q^T h2, (..., 3, n)."""
+        return self.h1 + np.einsum("...k,aki->...ai", q, self.h2)
 
     def momenta(self, q, qd, omega, V):
         """(P, H): linear (kg m/s) and angular (kg m^2/s, about A*) momentum, A components."""
         S, dS = self.first_moment(q)
-        P = self.mass * V + np.cross(omega, S) + dS @ qd
-        H = self.inertia(q) @ omega + np.cross(S, V) + self.rate_coupling(q) @ qd
+        P = self.mass * V + np.cross(omega, S) + np.einsum("...ci,...i->...c", dS, qd)
+        H = (np.einsum("...ab,...b->...a", self.inertia(q), omega) + np.cross(S, V)
+             + np.einsum("...ai,...i->...a", self.rate_coupling(q), qd))
         return P, H
 
     def kinetic_energy(self, q, qd, omega, V, M):
         """T2 (J): the kinetic energy to second degree in (q, q'); M: the modal mass matrix."""
         S, dS = self.first_moment(q)
-        T = 0.5 * omega @ self.inertia(q) @ omega + omega @ np.cross(S, V) + omega @ (self.rate_coupling(q) @ qd)
-        return T + 0.5 * self.mass * V @ V + V @ (dS @ qd) + 0.5 * qd @ M @ qd
+        dot = lambda a, b: np.einsum("...a,...a->...", a, b)  # noqa: E731
+        T = 0.5 * dot(omega, np.einsum("...ab,...b->...a", self.inertia(q), omega)) + dot(omega, np.cross(S, V))
+        T = T + dot(omega, np.einsum("...ai,...i->...a", self.rate_coupling(q), qd))
+        return T + 0.5 * self.mass * dot(V, V) + dot(V, np.einsum("...ci,...i->...c", dS, qd)) + 0.5 * dot(qd, qd @ M)

@@ -220,6 +220,10 @@ def _chain(r: _Reader, motion: dict, t_end: float | None) -> tuple[list[ChainSte
         r.unknown(step, allowed, where)
         axis = r.choice(step, kind, where, (1, 2, 3))
         law = _law(r, step, where, t_end)
+        if law is not None and law.kind == "pulse":
+            r.problems.append(f"{where}.law = 'pulse' jumps, so it cannot be a motion (its rate would be infinite); "
+                              f"expected one of: {', '.join(k for k in LAW_PARAMETERS if k != 'pulse')}")
+            law = None
         if axis is not None and law is not None:
             steps.append(ChainStep(**{kind: axis}, law=law))
             understood.append({kind: axis, "law": law.kind, **law.params})

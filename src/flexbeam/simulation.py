@@ -6,7 +6,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .coupled import CoupledSystem, excited_coordinates
+from .coupled import CoupledSystem, excited_coordinates, rest_frequencies
 from .coupled_alpha import coupled_alpha
 from .equations import motion_features
 from .free_base import FreeBase, rotation_vector
@@ -160,6 +160,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     m = min(rows, len(rigid_sol.v))
     rigid_omega[:m] = [rigid.base_vectors(v)[0] for v in rigid_sol.v[:m]]
     history["rigid_omega"] = rigid_omega
+    w = rest_frequencies(system)
+    history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
     return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraints.residual(q[:rows]), status, stats, history)
 
@@ -176,21 +178,20 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     nb, nr = system.base_size, len(system.rot)
     m, I = model.momenta, model.integrals
     nt = len(d)
-    omega, position, angle = np.zeros((nt, 3)), np.zeros((nt, 3)), np.zeros((nt, 3))
-    energy, H_out, P_out = np.zeros(nt), np.zeros((nt, 3)), np.zeros((nt, 3))
-    about_G = len(system.trans) == 3
-    for i in range(nt):
-        w, vel = system.base_vectors(v[i])
-        omega[i] = w
-        position[i, system.trans] = d[i, nr:nb]
-        angle[i] = rotation_vector(R[i]) if nr == 3 else 0.0
-        if nr == 1:
-            angle[i, system.rot] = d[i, 0]
-        V = R[i].T @ vel
-        P, H = m.momenta(q[i], q_dot[i], w, V)
-        if about_G:
-            H = H - np.cross(m.first_moment(q[i])[0], P) / m.mass
-        energy[i] = m.kinetic_energy(q[i], q_dot[i], w, V, I.mass) + 0.5 * q[i] @ I.stiffness @ q[i]
-        H_out[i], P_out[i] = R[i] @ H, R[i] @ P
+    omega, vel = np.zeros((nt, 3)), np.zeros((nt, 3))
+    omega[:, system.rot] = v[:, :nr]
+    vel[:, system.trans] = v[:, nr:nb]
+    position = np.zeros((nt, 3))
+    position[:, system.trans] = d[:, nr:nb]
+    angle = np.zeros((nt, 3))
+    if nr == 3:
+        angle = np.array([rotation_vector(Ri) for Ri in R])
+    elif nr == 1:
+        angle[:, system.rot] = d[:, :1]
+    V = np.einsum("tji,tj->ti", R, vel)  # R^T v*
+    P, H = m.momenta(q, q_dot, omega, V)
+    if len(system.trans) == 3:
+        H = H - np.cross(m.first_moment(q)[0], P) / m.mass
+    energy = m.kinetic_energy(q, q_dot, omega, V, I.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
-            "angular_momentum": H_out, "linear_momentum": P_out}
+            "angular_momentum": np.einsum("tij,tj->ti", R, H), "linear_momentum": np.einsum("tij,tj->ti", R, P)}
