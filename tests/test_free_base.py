@@ -178,3 +178,32 @@ def test_initial_deflection():
         scale = np.sqrt(2.0 * r.base["energy"][0] * J_RIGID)  # N m s: the momentum of that energy as a rigid spin
         assert np.abs(r.base["angular_momentum"][:, 2]).max() < 2e-6 * scale  # measured 5e-7: integration error
         assert np.ptp(r.base["energy"]) < 1e-6 * r.base["energy"][0]
+
+
+def test_force_and_torque_pulses_on_a_free_base():
+    """All six free, a spinning start, an inertial force through A* and an inertial torque, both pulses:
+    whatever the beam does, the system mass centre G moves as (F / m) t^2 / 2 + v_G0 t (Newton), and the
+    angular momentum about G changes by the torque impulse plus the moment impulse of the force about G,
+    int (r_A* - r_G) x F dt, and stays constant once both have ended."""
+    force = dict(axis=1, frame="inertial", law="pulse", value=2.0, start=1.0, end=4.0)
+    torque = dict(axis=2, frame="inertial", law="pulse", value=0.3, start=0.0, end=3.0)
+    raw = satellite(**{**SPINNING, "torques": [torque], "forces": [force]})
+    raw["simulation"].update(t_end=10.0, step=0.01, output_step=0.01)
+    sc = parse(raw)
+    r = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+    assert r.ok
+    m = sc.model.momenta
+    offset = np.einsum("tij,tj->ti", r.base["attitude"], m.first_moment(r.q)[0]) / m.mass  # r_G - r_A*, N
+    G = r.base["position"] + offset
+    t = r.t
+    vG0 = r.base["linear_momentum"][0] / m.mass
+    pulse = np.clip(t - 1.0, 0.0, 3.0)  # time under the force
+    expected_x = G[0, 0] + vG0[0] * t + 2.0 / m.mass * np.where(t < 4.0, pulse**2 / 2, 4.5 + 3.0 * (t - 4.0))
+    np.testing.assert_allclose(G[:, 0], expected_x, atol=1e-6 * np.abs(expected_x).max())
+    np.testing.assert_allclose(G[:, 1:], G[0, 1:] + vG0[1:] * t[:, None], atol=1e-6 * np.abs(G).max())
+    H = r.base["angular_momentum"]
+    on = (t >= 1.0) & (t <= 4.0)
+    moment = np.cross(-offset[on], [2.0, 0.0, 0.0])
+    impulse = np.array([0.0, 0.9, 0.0]) + np.trapezoid(moment, t[on], axis=0)
+    after = t >= 4.0
+    np.testing.assert_allclose(H[after], np.broadcast_to(H[0] + impulse, H[after].shape), atol=1e-5 * np.abs(H).max())
