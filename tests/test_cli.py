@@ -116,6 +116,7 @@ FREE_BAD = [
     ('free_dofs = ["rz"]', 'free_dofs = ["rz", "spin"]', "unknown ['spin']"),
     ("[0.0, 50.0, 0.0]", "[0.0, 50.0, 1.0]", "base_inertia must be symmetric"),
     ("[0.0, 50.0, 0.0]", "[0.0, -50.0, 0.0]", "base_inertia must be positive definite"),
+    ('free_dofs = ["rz"]', 'free_dofs = ["x"]\nbase_inertia = [[0.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]', "base_inertia must be positive definite"),
     ("[0.0, 0.0, 130.0]", "[0.0, 0.0, 160.0]", "breaks the triangle inequality"),
     ('free_dofs = ["rz"]', 'free_dofs = ["x", "rz"]\nbase_mass = 0.0', "base_mass must be > 0 when a translation is free"),
     ("axis = 3                 # base axis", "axis = 1", "motion.torques[0]: a torque along base axis 1 acts on degrees of freedom held fixed: rx, ry"),
@@ -135,6 +136,8 @@ def test_bad_free_base_names_the_key_and_writes_nothing(tmp_path, old, new, mess
     text = text.replace(old, new, 1)
     if "base_mass = 0.0" in new:
         text = text.replace("base_mass = 100.0", "", 1)
+    if "base_inertia" in new:  # replaced: drop the original line
+        text = "\n".join(line for line in text.splitlines() if not line.startswith("base_inertia = [[100.0"))
     out = tmp_path / "out"
     p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
     assert p.returncode == 2

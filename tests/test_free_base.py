@@ -83,8 +83,11 @@ def test_translating_satellite_matches_exudyn():
     names = "t,omega3,base_angle,base_x,base_y,tip_u1,tip_u2".split(",")
     for name, value in columns.items():
         assert percent_of_peak(value, ref[:, names.index(name)]) < 2.0, name
-    # no external force: the system's linear momentum stays zero
+    # no external force: the system's linear momentum stays zero; the angular momentum about the system
+    # mass centre along n3 is the impulse 0.5 N m s after the pulse (the held z translation and rx, ry
+    # rotations have no moment about n3 through G; about A* it would not be conserved)
     assert np.abs(r.base["linear_momentum"]).max() < 1e-5
+    np.testing.assert_allclose(r.base["angular_momentum"][r.t >= 5.0, 2], 0.5, rtol=1e-5)
 
 
 SPINNING = dict(free_dofs=["x", "y", "z", "rx", "ry", "rz"], root_position=[0.5, 0.2, -0.1],

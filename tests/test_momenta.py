@@ -55,7 +55,7 @@ def thick_beam() -> Beam:
 def setup(request):
     beam = make_beam(eccentricity=(0.05, -0.03), rotatory_inertia=True) if request.param == "slender" else thick_beam()
     I = build_integrals(BASIS, beam)
-    m2 = Momenta.build(I, L, beam.mass_per_length, BASE_MASS, BASE_INERTIA, ROOT, order=2)
+    m2 = Momenta.build(I, L, beam.mass_per_length, BASE_MASS, BASE_INERTIA, ROOT)
     rng = np.random.default_rng(3)
     q, qd = rng.normal(size=BASIS.size), rng.normal(size=BASIS.size)
     return ExactKinetic(BASIS, beam), I, m2, q, qd, beam

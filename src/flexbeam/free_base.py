@@ -114,9 +114,9 @@ class FreeBase:
             out.append("base_inertia must be symmetric (an inertia dyadic), got a non-symmetric matrix")
         else:
             p = np.linalg.eigvalsh(J)
-            if len(rot) and p[0] <= 0:
-                out.append(f"base_inertia must be positive definite when a rotation is free, got principal moments {p.tolist()}")
-            elif p[0] > 0 and (p[2] > p[0] + p[1] * (1 + 1e-12)):
+            if p[0] <= 0:
+                out.append(f"base_inertia must be positive definite (a rigid body's inertia), got principal moments {p.tolist()}")
+            elif p[2] > (p[0] + p[1]) * (1 + 1e-12):
                 out.append(f"base_inertia breaks the triangle inequality (the largest principal moment {p[2]:g} exceeds "
                            f"the sum of the other two, {p[0]:g} + {p[1]:g}): no rigid body has it")
         for i, load in enumerate(self.loads):
@@ -148,19 +148,3 @@ class FreeBase:
             needed = {k} if k == r else {0, 1, 2} - {r}
         missing = sorted(needed - set(int(i) for i in free))
         return ", ".join(names[i] for i in missing)
-
-    def loads_at(self, t: float, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(force through A* in N components, N; torque on A in A components, N m) at time t (s).
-
-        R: (3, 3) whose columns are a1, a2, a3 in N components.
-        """
-        force, torque = np.zeros(3), np.zeros(3)
-        for load in self.loads:
-            value = float(load.law.evaluate(np.array([t]))[0][0])
-            e = np.zeros(3)
-            e[load.axis - 1] = value
-            if load.kind == "force":
-                force += R @ e if load.frame == "base" else e
-            else:
-                torque += e if load.frame == "base" else R.T @ e
-        return force, torque

@@ -89,9 +89,15 @@ class Model:
         momenta = None
         if isinstance(motion, FreeBase):
             momenta = Momenta.build(integrals, beam.length, beam.mass_per_length, motion.mass, motion.inertia,
-                                    motion.root_position, order=2)
+                                    motion.root_position)
         return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length),
                    frequencies, momenta)
+
+    def base_momenta(self) -> Momenta:
+        """The momentum tensors of the base equations in the integration coordinates eta (free base only):
+        to second degree, or truncated to first with base_equations = "linear"."""
+        m = self.momenta if self.motion.base_equations == "quadratic" else self.momenta.truncated()
+        return m.map(self.transform)
 
     def static_shape(self, tip_u2: float, tip_u3: float) -> np.ndarray:
         """q of the static deflection (least strain energy) with tip displacements u2, u3 (m), no stretch or twist.

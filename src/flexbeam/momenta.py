@@ -8,9 +8,9 @@ m/s), both in A components, the linear and angular momenta of base plus beam are
                                                     h = h1 q' + q^T h2 q'                    (9.3)
 
 S (kg m) is the first mass moment of the beam about A*, I (kg m^2) the inertia of base plus beam
-about A*, h (kg m^2/s) the angular momentum of the deformation rates. `order = 1` keeps the terms
-of degree <= 1 in (q, q') (the seed's base equations), `order = 2` those of degree <= 2 (the exact
-momenta of the second-order kinetic energy T2, whose equations conserve energy and momentum).
+about A*, h (kg m^2/s) the angular momentum of the deformation rates. `Momenta.build` keeps the
+terms of degree <= 2 in (q, q') (the exact momenta of the second-order kinetic energy T2, whose
+equations conserve energy and momentum); `truncated` those of degree <= 1 (the seed's base equations).
 """
 from __future__ import annotations
 
@@ -46,8 +46,8 @@ class Momenta:
 
     @classmethod
     def build(cls, I: ModalIntegrals, length: float, mass_per_length: float, base_mass: float,
-              base_inertia: np.ndarray, root_position: np.ndarray, order: int = 1) -> "Momenta":
-        """Tensors from the modal integrals; root_position: O from A* (m, A components)."""
+              base_inertia: np.ndarray, root_position: np.ndarray) -> "Momenta":
+        """Tensors (to second degree) from the modal integrals; root_position: O from A* (m, A components)."""
         mB = mass_per_length * length
         d = np.asarray(root_position, float)
         ecc = I.eccentricity
@@ -84,8 +84,7 @@ class Momenta:
         h2[0] -= J[0] * I.NR[2, 1]
         h2[1] += J[1] * I.NR[2, 0]
         h2[2] -= J[2] * I.NR[1, 0]
-        momenta = cls(base_mass + mB, mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
-        return momenta if order == 2 else momenta.truncated()
+        return cls(base_mass + mB, mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
 
     def truncated(self) -> "Momenta":
         """The momenta to first degree in (q, q'): the second-degree tensors set to zero."""

@@ -128,7 +128,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
         settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
-    momenta = (model.momenta if base.base_equations == "quadratic" else model.momenta.truncated()).map(model.transform)
+    momenta = model.base_momenta()
     q0 = model.static_shape(*base.initial_tip_displacement) + model.modal_deflection(base.initial_mode_amplitudes)
     eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
     keep = excited_coordinates(model.equations, momenta, base, eta0)
@@ -158,7 +158,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history = base_history(model, system, sol.d[:rows], sol.v[:rows], sol.attitude[:rows], q[:rows], q_dot[:rows])
     rigid_omega = np.full((rows, 3), np.nan)  # NaN where the rigid run stopped early
     m = min(rows, len(rigid_sol.v))
-    rigid_omega[:m] = [rigid.base_vectors(v)[0] for v in rigid_sol.v[:m]]
+    rigid_omega[:m] = 0.0
+    rigid_omega[:m, rigid.rot] = rigid_sol.v[:m, : len(rigid.rot)]
     history["rigid_omega"] = rigid_omega
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
@@ -172,8 +173,8 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
     the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
     three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (J); angular_momentum (nt, 3):
-    N components, kg m^2/s, about the system mass centre when all translations are free, else
-    about A*; linear_momentum (nt, 3): N components, kg m/s.
+    N components, kg m^2/s, about the system mass centre when a translation is free, else about A*
+    (held fixed); linear_momentum (nt, 3): N components, kg m/s.
     """
     nb, nr = system.base_size, len(system.rot)
     m, I = model.momenta, model.integrals
@@ -190,7 +191,7 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
         angle[:, system.rot] = d[:, :1]
     V = np.einsum("tji,tj->ti", R, vel)  # R^T v*
     P, H = m.momenta(q, q_dot, omega, V)
-    if len(system.trans) == 3:
+    if len(system.trans):  # about the system mass centre G: H_G = H_A* - (r_G - r_A*) x p
         H = H - np.cross(m.first_moment(q)[0], P) / m.mass
     energy = m.kinetic_energy(q, q_dot, omega, V, I.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
