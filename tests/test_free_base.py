@@ -210,3 +210,17 @@ def test_force_and_torque_pulses_on_a_free_base():
     impulse = np.array([0.0, 0.9, 0.0]) + np.trapezoid(moment, t[on], axis=0)
     after = t >= 4.0
     np.testing.assert_allclose(H[after], np.broadcast_to(H[0] + impulse, H[after].shape), atol=1e-5 * np.abs(H).max())
+
+
+def test_rotation_vector_round_trip():
+    """The attitude output (rotation vector) against Rodrigues' formula, near 0 and near a half turn too."""
+    from flexbeam.free_base import rotation_from_vector, rotation_vector
+
+    rng = np.random.default_rng(0)
+    for angle in np.concatenate([rng.uniform(0, np.pi, 50), np.pi - np.logspace(-12, -2, 20), np.logspace(-12, -2, 20)]):
+        axis = rng.normal(size=3)
+        phi = angle * axis / np.linalg.norm(axis)
+        R = rotation_from_vector(phi)
+        if angle < np.pi - 1e-7:  # at a half turn, phi and -phi are the same rotation
+            np.testing.assert_allclose(rotation_vector(R), phi, atol=1e-12)
+        np.testing.assert_allclose(rotation_from_vector(rotation_vector(R)), R, atol=1e-14)

@@ -45,18 +45,28 @@ def rotation_from_vector(phi: np.ndarray) -> np.ndarray:
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis times angle, |angle| <= pi, rad) of a rotation matrix."""
-    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-6:
-        return 0.5 * w
-    if np.pi - angle < 1e-6:  # near a half turn: R + 1 = 2 a a^T gives the axis a, w its sign
-        B = (R + np.eye(3)) / 2.0
-        k = int(np.argmax(np.diag(B)))
-        axis = B[:, k] / np.sqrt(B[k, k])
-        return angle * (axis if axis @ w >= 0 else -axis)
-    return angle / (2.0 * np.sin(angle)) * w
+    """The rotation vector (axis times angle, angle in [0, pi], rad) of a rotation matrix.
+
+    Through the unit quaternion (s, v) of R by Shepperd's method (accurate for every angle,
+    including near pi): phi = 2 atan2(|v|, s) v / |v|.
+    """
+    tr = np.trace(R)
+    k = int(np.argmax([tr, R[0, 0], R[1, 1], R[2, 2]]))
+    if k == 0:
+        s = 0.5 * np.sqrt(1.0 + tr)
+        v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / (4.0 * s)
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        v = np.zeros(3)
+        v[i] = 0.5 * np.sqrt(1.0 + 2.0 * R[i, i] - tr)
+        v[j] = (R[j, i] + R[i, j]) / (4.0 * v[i])
+        v[m] = (R[m, i] + R[i, m]) / (4.0 * v[i])
+        s = (R[m, j] - R[j, m]) / (4.0 * v[i])
+    if s < 0.0:  # the same rotation with angle <= pi
+        s, v = -s, -v
+    norm = np.linalg.norm(v)
+    return v * (2.0 * np.arctan2(norm, s) / norm) if norm > 0.0 else np.zeros(3)
 
 
 @dataclass(frozen=True)
