@@ -143,3 +143,19 @@ def test_bad_free_base_names_the_key_and_writes_nothing(tmp_path, old, new, mess
     assert p.returncode == 2
     assert message in p.stderr
     assert not out.exists()
+
+
+def test_free_base_run_that_fails_midway_keeps_its_rows(tmp_path):
+    """A free base spun at 1 rad/s about the beam's own axis, far above its first bending frequency
+    (0.044 rad/s), with an eccentric section: the lateral deflection grows without bound."""
+    text = builtin_text("satellite").replace('free_dofs = ["rz"]', 'free_dofs = ["rx", "ry", "rz"]')
+    text = text.replace("initial_angular_velocity = [0.0, 0.0, 0.0]", "initial_angular_velocity = [1.0, 0.0, 0.0]")
+    text = text.replace("eccentricity = [0.0, 0.0]", "eccentricity = [0.01, 0.0]")
+    out = tmp_path / "o"
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
+    assert p.returncode == 1
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"].startswith("stopped at t = ")
+    rows = list(csv.reader((out / "results.csv").open()))
+    assert 10 < len(rows) < 402
+    assert info["diagnostics"]["max_tip_displacement_over_length"] > 0.1

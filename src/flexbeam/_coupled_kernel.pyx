@@ -11,6 +11,7 @@ from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
 
 import numpy as np
 
+cdef int SLOW = 6  # Newton iterations with the analytic matrix before the finite-difference Jacobian
 cdef int[6] PI = [0, 1, 2, 0, 0, 1]
 cdef int[6] PJ = [0, 1, 2, 1, 2, 2]
 
@@ -56,8 +57,8 @@ cdef class Kernel:
     cdef const double[:, :, :, ::1] I2
     cdef const double[::1] S0, rho
     cdef const long[::1] rot, trans
-    cdef double[:, ::1] G, C, Tj, dS, Hc, A, It
-    cdef double[::1] rhs, eta, etad
+    cdef double[:, ::1] G, C, Tj, dS, Hc, A, It, Jfd
+    cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
 
@@ -71,8 +72,9 @@ cdef class Kernel:
         n, N = self.n, self.N
         self.G, self.C, self.Tj = np.zeros((12, n)), np.zeros((n, n)), np.zeros((n, 9))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
-        self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
+        self.A, self.It, self.Jfd = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
         self.rhs, self.eta, self.etad = np.zeros(N), np.zeros(n), np.zeros(n)
+        self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(N)
         self.R1 = np.zeros((3, 3))
         self.piv = np.zeros(N, dtype=np.intc)
 
@@ -273,6 +275,49 @@ cdef class Kernel:
         self.assemble(&ld[0], Rv, &dv[0], &vv[0], &zv[0], True, cv, cd)
         return np.array(self.A), np.array(self.rhs), np.array(self.It)
 
+    cdef void residual(self, const double* load, const double[:, ::1] R0, const double* dk, const double* bd,
+                       const double* bv, const double* ac, double ca, double hk, double beta, double gamma,
+                       const double* zn, double* r, bint tangent) noexcept nogil:
+        """r = Mz z - g at the step's end state for the true accelerations zn (eq. 9.10); the state
+        goes to self.d1, self.v1, self.R1; with tangent, the iteration matrix to self.It."""
+        cdef int N = self.N, i, j
+        cdef double phi[3]
+        cdef double x
+        for i in range(N):
+            x = ca * zn[i] + ac[i]  # a_{n+1} for this iterate (a_n is folded into bd, bv, ac)
+            self.d1[i] = dk[i] + bd[i] + hk * hk * beta * x
+            self.v1[i] = bv[i] + hk * gamma * x
+        phi[0] = phi[1] = phi[2] = 0.0
+        for i in range(self.nr):
+            phi[self.rot[i]] = self.d1[i] - dk[i]
+        turn(R0, phi, self.R1)
+        self.assemble(load, self.R1, &self.d1[0], &self.v1[0], zn, tangent, gamma * hk * ca, beta * hk * hk * ca)
+        for i in range(N):
+            x = -self.rhs[i]
+            for j in range(N):
+                x = x + self.A[i, j] * zn[j]
+            r[i] = x
+
+    cdef void jacobian(self, const double* load, const double[:, ::1] R0, const double* dk, const double* bd,
+                       const double* bv, const double* ac, double ca, double hk, double beta, double gamma,
+                       double* zn, const double* r0) noexcept nogil:
+        """self.It = d(residual)/dz by forward differences (the exact Newton matrix, for slow convergence)."""
+        cdef int N = self.N, i, j
+        cdef double zmax = 0.0, dz, keep
+        for i in range(N):
+            zmax = max(zmax, fabs(zn[i]))
+        for j in range(N):
+            keep = zn[j]
+            dz = 1e-7 * (fabs(keep) + 1e-3 * zmax + 1e-12)
+            zn[j] = keep + dz
+            self.residual(load, R0, dk, bd, bv, ac, ca, hk, beta, gamma, zn, &self.rp[0], False)
+            zn[j] = keep
+            for i in range(N):
+                self.Jfd[i, j] = (self.rp[i] - r0[i]) / dz
+        for i in range(N):  # row-major, as It (LAPACK sees the transpose: solved with trans = "T")
+            for j in range(N):
+                self.It[i, j] = self.Jfd[i, j]
+
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
               const signed char[::1] restart, double am, double af, double gamma, double beta,
               double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R):
@@ -281,11 +326,13 @@ cdef class Kernel:
         loads[k], loads_right[k]: the 12 load components at node k from the left and from the right
         (force base, force inertial, torque base, torque inertial); restart[k]: recompute the
         accelerations at node k (a load jumps there). d, v: (len(h) + 1, N); R: (len(h) + 1, 3, 3).
+        Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
+        it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
-        cdef int N = self.N, nr = self.nr, one = 1, info = 0, k, i, it, k2
+        cdef int N = self.N, nr = self.nr, one = 1, info = 0, k, i, it
         cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
         cdef double[::1] z = np.zeros(N), a = np.zeros(N), zn = np.zeros(N), ac = np.zeros(N)
-        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), d1 = np.zeros(N), v1 = np.zeros(N), r = np.zeros(N)
+        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
         cdef double phi[3]
         cdef char trans_t = b"T"
         for k in range(h.shape[0]):
@@ -307,23 +354,15 @@ cdef class Kernel:
                 ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
                 zn[i] = z[i]
             for it in range(maxit):
-                for i in range(N):
-                    a[i] = ca * zn[i] + ac[i]  # a_{n+1} for this iterate (a_n is folded into bd, bv, ac)
-                    d1[i] = d[k, i] + bd[i] + hk * hk * beta * a[i]
-                    v1[i] = bv[i] + hk * gamma * a[i]
-                for i in range(3):
-                    phi[i] = 0.0
-                for i in range(nr):
-                    phi[self.rot[i]] = d1[i] - d[k, i]
-                turn(R[k], phi, self.R1)
-                self.assemble(&loads[k + 1, 0], self.R1, &d1[0], &v1[0], &zn[0], it == 0, gamma * hk * ca, beta * hk * hk * ca)
-                if it == 0:
+                self.residual(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
+                              &zn[0], &r[0], it == 0)
+                if it == SLOW:
+                    self.jacobian(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
+                                  &zn[0], &r[0])
+                if it == 0 or it == SLOW:
                     dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
                 for i in range(N):
-                    err = -self.rhs[i]
-                    for k2 in range(N):
-                        err = err + self.A[i, k2] * zn[k2]
-                    r[i] = -err
+                    r[i] = -r[i]
                 dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
                 err, zmax = 0.0, 0.0
                 for i in range(N):

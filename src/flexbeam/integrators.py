@@ -159,18 +159,26 @@ def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Setti
     run(grid) -> (d, v, steps, message, nodes): a fixed-step run on the grid (message non-empty when
     it stopped early, d and v then hold the nodes reached); finish(grid, d, v, nodes, status, message,
     steps, evaluations, h, err) -> Solution. Step doubling compares the observed outputs of
-    successive runs at the nodes of the coarser grid, which the finer grid contains.
+    successive runs at the nodes of the coarser grid, which the finer grid contains. A run that
+    stops early is retried with the next smaller step while that gets further (by 1 % of t_end);
+    otherwise its failure is reported.
     """
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
     h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
-    evaluations, previous, err = 0, None, None
+    evaluations, previous, err, stopped = 0, None, None, -np.inf
     for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
         grid = step_grid(t_end, h0, breakpoints, refine=2**halving)
         d, v, steps, message, nodes = run(grid)
         evaluations += steps + 1
         h = h0 / 2**halving
         if message:
+            reached = grid[len(d) - 1]
+            # a step too long for the Newton iteration or for stability stops early: refine and retry,
+            # unless the finer step got no further (then the response itself diverges)
+            if settings.step is None and halving < settings.max_halvings and reached > stopped + 0.01 * t_end:
+                previous, stopped = None, reached
+                continue
             return finish(grid, d, v, nodes, -1, f"generalized_alpha with step {h:.4g} s: {message}", steps, evaluations, h, err)
         if settings.step:
             return finish(grid, d, v, nodes, 0, "fixed step", steps, evaluations, h, None)

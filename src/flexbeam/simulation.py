@@ -46,10 +46,15 @@ def output_times(t_end: float, output_step: float) -> np.ndarray:
 
 
 def initial_step(model: Model, t_end: float) -> float:
-    """First step tried by step doubling (s): 1/16 of the period of the lowest flexible mode, at most t_end/100."""
+    """First step tried by step doubling (s): 1/16 of the period of the lowest flexible mode, at most t_end/100.
+
+    With a free base, also at most 1/16 of a turn at the initial spin rate.
+    """
     w = model.frequencies
     w = w[w > 1e-9 * w.max()] if w.size else w
     period = 2 * np.pi / w[0] if len(w) else t_end
+    if isinstance(model.motion, FreeBase) and np.any(model.motion.initial_angular_velocity):
+        period = min(period, 2 * np.pi / np.linalg.norm(model.motion.initial_angular_velocity))
     return min(period / 16.0, t_end / 100.0)
 
 
