@@ -224,3 +224,27 @@ def test_rotation_vector_round_trip():
         if angle < np.pi - 1e-7:  # at a half turn, phi and -phi are the same rotation
             np.testing.assert_allclose(rotation_vector(R), phi, atol=1e-12)
         np.testing.assert_allclose(rotation_from_vector(rotation_vector(R)), R, atol=1e-14)
+
+
+def test_heavy_base_follows_the_prescribed_spinup():
+    """A free base with an inertia 1e6 times the beam's, driven by the torque J Omega'(t) of the spin-up
+    law, turns as the prescribed spin-up (to ~1e-6), so the beam must respond as on the prescribed base:
+    the free-base equations contain the prescribed-motion ones. Measured: omega 9e-6 of its final value,
+    tip u2 0.16 % and u1 0.10 % of peak (the time errors of the two integrators at rtol = 0.01)."""
+    raw, _ = load("spinup")
+    prescribed = run(raw)
+    J = 4.0e8  # kg m^2
+    Os, T = 4.0, 15.0
+    times = np.linspace(0.0, 20.0, 401)
+    rate_dot = np.where(times < T, Os / T * (1.0 - np.cos(2 * np.pi * times / T)), 0.0)
+    J_total = J + 1.2 * 10.0**3 / 3.0
+    free = copy.deepcopy(raw)
+    free["motion"] = {"kind": "free", "base_mass": 1.0, "base_inertia": [[J, 0, 0], [0, J, 0], [0, 0, J]],
+                      "free_dofs": ["rz"],
+                      "torques": [{"axis": 3, "law": "table", "times": times.tolist(), "values": (J_total * rate_dot).tolist()}]}
+    r = run(free)
+    assert r.ok
+    omega_prescribed = np.where(prescribed.t < T, Os / T * (prescribed.t - T / (2 * np.pi) * np.sin(2 * np.pi * prescribed.t / T)), Os)
+    np.testing.assert_allclose(r.base["omega"][:, 2], omega_prescribed, atol=1e-4 * Os)
+    assert percent_of_peak(r.tip[:, 1], prescribed.tip[:, 1]) < 0.5
+    assert percent_of_peak(r.tip[:, 0], prescribed.tip[:, 0]) < 0.5
