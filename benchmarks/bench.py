@@ -68,7 +68,7 @@ def radau_free(sc):
     from scipy.integrate import solve_ivp
 
     model, base = sc.model, sc.model.motion
-    momenta = (model.momenta if base.base_equations == "quadratic" else model.momenta.truncated()).map(model.transform)
+    momenta = model.base_momenta()
     keep = excited_coordinates(model.equations, momenta, base, np.zeros(model.equations.size))
     system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base)
     kernel, n, nr = system.kernel(), system.size, len(system.rot)

@@ -60,16 +60,20 @@ BAD = [
 ]
 
 
+def assert_refused(tmp_path, text, message):
+    """The scenario is refused: exit 2, the message on stderr, nothing written."""
+    out = tmp_path / "out"
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
+    assert p.returncode == 2
+    assert message in p.stderr
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("old, new, message", BAD, ids=[b[2][:30] for b in BAD])
 def test_bad_input_names_the_key_and_writes_nothing(tmp_path, old, new, message):
     text = builtin_text("spinup")
     assert old in text
-    path = write(tmp_path, text.replace(old, new, 1))
-    out = tmp_path / "out"
-    p = flexbeam("run", str(path), "--out", str(out))
-    assert p.returncode == 2
-    assert message in p.stderr
-    assert not out.exists()
+    assert_refused(tmp_path, text.replace(old, new, 1), message)
 
 
 def test_all_problems_reported_at_once(tmp_path):
@@ -138,11 +142,7 @@ def test_bad_free_base_names_the_key_and_writes_nothing(tmp_path, old, new, mess
         text = text.replace("base_mass = 100.0", "", 1)
     if "base_inertia" in new:  # replaced: drop the original line
         text = "\n".join(line for line in text.splitlines() if not line.startswith("base_inertia = [[100.0"))
-    out = tmp_path / "out"
-    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
-    assert p.returncode == 2
-    assert message in p.stderr
-    assert not out.exists()
+    assert_refused(tmp_path, text, message)
 
 
 def test_free_base_run_that_fails_midway_keeps_its_rows(tmp_path):
