@@ -13,7 +13,7 @@ from pathlib import Path  # noqa: E402
 import click  # noqa: E402
 
 from . import __version__  # noqa: E402
-from .io import run_record, write_results  # noqa: E402
+from .io import run_record, station_columns, write_results  # noqa: E402
 from .scenario import ScenarioError, builtin_description, builtin_names, load, parse  # noqa: E402
 from .simulation import simulate  # noqa: E402
 
@@ -43,7 +43,7 @@ def run(scenario: str, out: Path | None):
     out = out or Path("results") / Path(scenario).stem
     result = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
     info = run_record(sc, result, __version__, time.perf_counter() - start)
-    write_results(out, result, info)
+    write_results(out, result, info, station_columns(sc.model, result, sc.stations))
     if not result.ok:
         click.echo(f"error: {result.status}; {len(result.t)} rows written to {out}", err=True)
         sys.exit(1)
@@ -53,6 +53,48 @@ def run(scenario: str, out: Path | None):
 
 
 run.help += "\n\n\b\n" + "\n".join(f"  {n}: {builtin_description(n)}" for n in builtin_names())
+
+
+@main.command()
+@click.argument("scenario")
+@click.option("--formulations", default="aigc,igc,nsd,linear", show_default=True,
+              help="Comma-separated formulations: aigc, igc, nsd, linear.")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Output folder (default: results/<scenario name>-compare).")
+@click.option("--reference", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
+              help="CSV with a header (t and result columns, e.g. tip_u2 or u2_at_0.5) to plot and compare against.")
+def compare(scenario: str, formulations: str, out: Path | None, reference: Path | None):
+    """Run SCENARIO under several formulations side by side.
+
+    Writes DIR/<formulation>/results.csv and run.json for each, DIR/compare.csv (status, peaks and,
+    with --reference, the deviation in % of the reference's peak) and DIR/compare.png.
+    A formulation that fails (stops early) is part of the comparison: the exit code is 0 when every
+    run was made, 2 for a bad scenario or option.
+    """
+    from .compare import read_reference, run_formulations, write_comparison
+    from .formulations import FORMULATIONS
+
+    names = [f.strip() for f in formulations.split(",") if f.strip()]
+    unknown = [f for f in names if f not in FORMULATIONS]
+    if unknown or not names:
+        click.echo(f"error: --formulations: unknown {unknown or 'none given'}; expected a comma-separated subset of "
+                   f"{', '.join(FORMULATIONS)}", err=True)
+        sys.exit(2)
+    try:
+        raw, label = load(scenario)
+        for name in names:  # validate every variant before running any
+            parse({**raw, "model": {**raw.get("model", {}), "formulation": name}}, f"{label} [{name}]")
+    except ScenarioError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    out = out or Path("results") / f"{Path(scenario).stem}-compare"
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = run_formulations(raw, label, names, out, __version__)
+    write_comparison(summaries, out, read_reference(reference) if reference else None,
+                     reference.stem if reference else "")
+    for s in summaries:
+        click.echo(f"{s['formulation']:8s} {s['status']}")
+    click.echo(f"comparison in {out / 'compare.csv'} and {out / 'compare.png'}")
 
 
 @main.command()

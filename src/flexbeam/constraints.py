@@ -19,7 +19,7 @@ from .equations import MotionEquations
 from .modes import ModalBasis
 
 ROOT_CONDITIONS = ("clamped", "pinned")
-TIP_CONDITIONS = ("free",)
+TIP_CONDITIONS = ("free", "clamped", "pinned")
 NATURAL_CONDITIONS = ("natural", "constrained")
 
 
@@ -37,13 +37,46 @@ class Constraints:
         return np.abs(q @ self.matrix.T).max(axis=1)
 
 
-def boundary_constraints(basis: ModalBasis, root: str, tip: str, natural_conditions: str) -> Constraints:
+@dataclass(frozen=True)
+class NonlinearConstraints:
+    """Constraints c q - 1/2 q^T P q = 0 (one per row of c), e.g. u1(L) = s(L) - 1/2 q^T P(L) q = 0.
+
+    c: (m, n); P: (m, n, n) symmetric; names: one per row.
+    """
+
+    c: np.ndarray
+    P: np.ndarray
+    names: tuple[str, ...]
+
+    def value(self, q: np.ndarray) -> np.ndarray:
+        """Phi(q) for q (..., n): (..., m), m."""
+        return q @ self.c.T - 0.5 * np.einsum("...i,mij,...j->...m", q, self.P, q)
+
+    def gradient(self, q: np.ndarray) -> np.ndarray:
+        """dPhi/dq at q (n,): (m, n)."""
+        return self.c - self.P @ q
+
+    def map(self, Z: np.ndarray) -> "NonlinearConstraints":
+        """In coordinates eta with q = Z eta."""
+        return NonlinearConstraints(self.c @ Z, np.einsum("mij,ik,jl->mkl", self.P, Z, Z), self.names)
+
+    def select(self, keep: np.ndarray) -> "NonlinearConstraints":
+        """The constraints on the coordinates `keep` only (the others being zero)."""
+        return NonlinearConstraints(self.c[:, keep], self.P[:, keep][:, :, keep], self.names)
+
+
+def boundary_constraints(basis: ModalBasis, root: str, tip: str, natural_conditions: str,
+                         nonlinear_tip_u1: bool = True) -> tuple[Constraints, NonlinearConstraints | None]:
     """Rows of the end conditions of formulation.md's table.
 
     root: "clamped" (u1 = u2 = u3 = theta1 = u2' = u3' = 0) or "pinned" (u1 = u2 = u3 = theta1 = 0 and,
     only when the force conditions are constrained, u2'' = u3'' = 0). tip: "free" (s' = 0, u2'' = u3'' = 0,
     u2''' = u3''' = 0, theta1' = 0), imposed only when natural_conditions == "constrained";
     otherwise these force conditions are left natural (they hold in the limit of many modes).
+    tip "clamped" or "pinned" (held to the base): as the root, with u1(L) = s(L) - 1/2 q^T P(L) q = 0
+    as a nonlinear constraint when nonlinear_tip_u1 (AIGC), else as the linear s(L) = 0 (the axial
+    variable at L: IGC's approximation, or u1 itself in NSD and the linear model).
+    Returns (linear constraints, nonlinear constraints or None).
     """
     L = basis.length
     present = basis.slices
@@ -72,8 +105,23 @@ def boundary_constraints(basis: ModalBasis, root: str, tip: str, natural_conditi
         add("u2", L, 3, "tip u2'''")
         add("u3", L, 3, "tip u3'''")
         add("theta1", L, 1, "tip theta1'")
+    nonlinear = None
+    if tip in ("clamped", "pinned"):
+        if nonlinear_tip_u1:
+            nonlinear = NonlinearConstraints(basis.field("s", L)[0][None], basis.foreshortening(L)[None], ("tip u1",))
+        else:
+            add("s", L, 0, "tip u1")
+        add("u2", L, 0, "tip u2")
+        add("u3", L, 0, "tip u3")
+        add("theta1", L, 0, "tip theta1")
+        if tip == "clamped":
+            add("u2", L, 1, "tip u2'")
+            add("u3", L, 1, "tip u3'")
+        elif constrained:
+            add("u2", L, 2, "tip u2''")
+            add("u3", L, 2, "tip u3''")
     matrix = np.array(rows) if rows else np.zeros((0, basis.size))
-    return Constraints(matrix, tuple(names))
+    return Constraints(matrix, tuple(names)), nonlinear
 
 
 def null_space_basis(basis: ModalBasis, constraints: Constraints) -> np.ndarray:

@@ -49,7 +49,7 @@ def motion_stiffness(I: ModalIntegrals, omega_dot, Om, acc_O) -> np.ndarray:
     # rotatory part, eq. 5.7: -[J wd x] + J [wd x] - W [J w x] + W J W, bilinear terms through Om
     Kr = -skew(J * omega_dot) + np.diag(J) @ skew(omega_dot)
     Kr = Kr - np.einsum("aik,ibl,l,kl->ab", EPS, EPS, J, Om) + np.einsum("aik,ibl,i,kl->ab", EPS, EPS, J, Om)
-    K_gamma = -T0[0] * I.NR[1, 2] + T0[1] * I.NR[0, 2] - T0[2] * I.NR[0, 1]  # eq. 5.8
+    K_gamma = (-T0[0] * I.NR[1, 2] + T0[1] * I.NR[0, 2] - T0[2] * I.NR[0, 1]) * I.section_rotation_2nd  # eq. 5.8
     alpha = acc_O + B[:, 1:] @ I.eccentricity[1:]  # A0(x) = alpha + beta x, eq. 5.3
     beta = B[:, 0]
     K_geo = np.einsum("c,cij->ij", alpha, I.H0) + np.einsum("c,cij->ij", beta, I.H1)

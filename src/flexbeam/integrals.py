@@ -33,6 +33,8 @@ class ModalIntegrals:
     eccentricity: (3,), r0 offset (0, e2, e3), m.
     biaxial_bending: (nu, nu), int x Phi_2''^T Phi_3'' dx, 1/m^2: for the second-order twist
         diagnostic (docs/derivation.md eq. 8.1), not part of the equations of motion.
+    section_rotation_2nd: keep the second-order angular velocity Gamma(theta) theta' of the
+        section (eq. 2.2); off in the `linear` formulation.
     """
 
     mass: np.ndarray
@@ -47,6 +49,7 @@ class ModalIntegrals:
     J: np.ndarray
     eccentricity: np.ndarray
     biaxial_bending: np.ndarray
+    section_rotation_2nd: bool = True
 
 
 def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray):
@@ -76,8 +79,12 @@ def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray):
     return R1, theta, np.stack([R2_1, R2_2, R2_3])
 
 
-def build_integrals(basis: ModalBasis, beam: Beam) -> ModalIntegrals:
-    """Compute every modal integral of the equations of motion (docs/derivation.md section 4)."""
+def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, second_order: bool = True) -> ModalIntegrals:
+    """Compute every modal integral of the equations of motion (docs/derivation.md section 4).
+
+    foreshortening: u1 = s - 1/2 int (u2'^2 + u3'^2) (else u1 = s); second_order: the second-order
+    kinematics of the section (R2, Gamma); both off give linear kinematics (section 10).
+    """
     L, rho = beam.length, beam.mass_per_length
     rule = gauss_rule(L, max(basis.axial, basis.lateral, basis.torsion) + 4)
     x, w = rule.points, rule.weights
@@ -88,15 +95,15 @@ def build_integrals(basis: ModalBasis, beam: Beam) -> ModalIntegrals:
     F0 = np.einsum("axi,x->ai", R1, rho * w)
     F1 = np.einsum("axi,x->ai", R1, rho * x * w)
     FR = np.einsum("axi,x->ai", theta, w)
-    H0 = np.einsum("cxij,x->cij", R2, rho * w)
-    H1 = np.einsum("cxij,x->cij", R2, rho * x * w)
+    H0 = np.einsum("cxij,x->cij", R2, rho * w) * second_order
+    H1 = np.einsum("cxij,x->cij", R2, rho * x * w) * second_order
 
-    # Foreshortening, R2_1 += -P(x): swap the order of integration (eq. 4.3),
-    # int_0^L f(x) P(x) dx = int_0^L phi'^T phi'(sigma) [int_sigma^L f(x) dx] dsigma.
-    d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
-    slope = np.einsum("xi,xj->xij", d2, d2) + np.einsum("xi,xj->xij", d3, d3)
-    H0[0] -= np.einsum("xij,x->ij", slope, rho * (L - x) * w)
-    H1[0] -= np.einsum("xij,x->ij", slope, rho * 0.5 * (L**2 - x**2) * w)
+    if foreshortening:  # R2_1 += -P(x): swap the order of integration (eq. 4.3),
+        # int_0^L f(x) P(x) dx = int_0^L phi'^T phi'(sigma) [int_sigma^L f(x) dx] dsigma.
+        d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
+        slope = np.einsum("xi,xj->xij", d2, d2) + np.einsum("xi,xj->xij", d3, d3)
+        H0[0] -= np.einsum("xij,x->ij", slope, rho * (L - x) * w)
+        H1[0] -= np.einsum("xij,x->ij", slope, rho * 0.5 * (L**2 - x**2) * w)
 
     J = np.array(beam.section_inertia)
     mass = np.einsum("aaij->ij", N) + np.einsum("a,aaij->ij", J, NR)
@@ -108,4 +115,5 @@ def build_integrals(basis: ModalBasis, beam: Beam) -> ModalIntegrals:
         stiffness += k * (phi.T * w) @ phi  # eq. 2.8
     c2, c3 = basis.field("u2", x, 2), basis.field("u3", x, 2)
     biaxial = (c2.T * (x * w)) @ c3  # eq. 8.1
-    return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]), biaxial)
+    return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]), biaxial,
+                          second_order)

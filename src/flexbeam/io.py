@@ -25,21 +25,36 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def results_table(result: Result) -> tuple[tuple[str, ...], np.ndarray]:
+def station_columns(model, result: Result, stations) -> tuple[tuple[str, ...], np.ndarray]:
+    """Columns u1_at_X, u2_at_X, u3_at_X, theta1_at_X (m, rad) for each station X (m, as given)."""
+    from .formulations import FORMULATIONS
+    from .model import Station
+
+    names, values = [], []
+    for x in stations:
+        station = Station.at(model.basis, float(x), FORMULATIONS[model.formulation].foreshortening)
+        names += [f"{c}_at_{x}" for c in ("u1", "u2", "u3", "theta1")]
+        values.append(station.deformation(result.q))
+    return tuple(names), (np.concatenate(values, axis=1) if values else np.zeros((len(result.t), 0)))
+
+
+def results_table(result: Result, stations: tuple[tuple[str, ...], np.ndarray] = ((), None)) -> tuple[tuple[str, ...], np.ndarray]:
     """Column names and values (nt, ncol) of results.csv: t (s); tip_u1..3 (m); tip_theta1 (rad); residual.
 
     A free base adds FREE_BASE_COLUMNS (docs/scenarios.md): omega (rad/s, A components), A* position
     (m, N), attitude angles (rad), energy (J), angular momentum (N m s, N components, and its norm)
-    and the angular velocity of the same base with a rigid beam.
+    and the angular velocity of the same base with a rigid beam. Then the stations' columns.
     """
-    data = np.column_stack([result.t, result.tip, result.constraint_residual])
-    if result.base is None:
-        return RESULT_COLUMNS, data
-    b = result.base
-    H = b["angular_momentum"]
-    extra = np.column_stack([b["omega"], b["position"], b["angle"], b["energy"], np.linalg.norm(H, axis=1), H,
-                             b["rigid_omega"]])
-    return RESULT_COLUMNS + FREE_BASE_COLUMNS, np.column_stack([data, extra])
+    names, data = RESULT_COLUMNS, np.column_stack([result.t, result.tip, result.constraint_residual])
+    if result.base is not None:
+        b = result.base
+        H = b["angular_momentum"]
+        extra = np.column_stack([b["omega"], b["position"], b["angle"], b["energy"], np.linalg.norm(H, axis=1), H,
+                                 b["rigid_omega"]])
+        names, data = names + FREE_BASE_COLUMNS, np.column_stack([data, extra])
+    if stations[0]:
+        names, data = names + stations[0], np.column_stack([data, stations[1]])
+    return names, data
 
 
 def _free_base_diagnostics(result: Result, base) -> dict:
@@ -88,10 +103,10 @@ def run_record(scenario, result: Result, version: str, wall_time: float) -> dict
     return record
 
 
-def write_results(folder: Path, result: Result, run_info: dict) -> None:
-    """Write folder/results.csv and folder/run.json."""
+def write_results(folder: Path, result: Result, run_info: dict, stations=((), None)) -> None:
+    """Write folder/results.csv and folder/run.json; stations: from `station_columns`."""
     folder.mkdir(parents=True, exist_ok=True)
-    names, data = results_table(result)
+    names, data = results_table(result, stations)
     lines = [",".join(names)] + [",".join(f"{v:.10g}" for v in row) for row in data]
     _atomic_write(folder / "results.csv", "\n".join(lines) + "\n")
     _atomic_write(folder / "run.json", json.dumps(run_info, indent=2, default=float) + "\n")

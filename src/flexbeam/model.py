@@ -4,18 +4,39 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
+from scipy.linalg import eigh, null_space
 
 from .beam import Beam
-from .constraints import Constraints, baumgarte, boundary_constraints, eliminate, null_space_basis
+from .constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
 from .equations import MotionEquations
+from .formulations import FORMULATIONS
 from .free_base import FreeBase
 from .integrals import ModalIntegrals, build_integrals
 from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
+from .nonlinear_strain import NonlinearStrain
 
 CONSTRAINT_METHODS = ("elimination", "baumgarte")
+
+
+def own_modes(basis: ModalBasis, Z: np.ndarray, integrals: ModalIntegrals) -> np.ndarray:
+    """The beam's own modes (IGC's basis), as combinations of the columns of Z (nz, k).
+
+    Family by family (each column of Z belongs to one), the lowest natural modes of the non-rotating
+    beam with its boundary conditions: `axial` of the stretch, `lateral` of each lateral direction,
+    `torsion` of the twist (the counts of the modal basis's dynamic modes).
+    """
+    counts = {"s": basis.axial, "u2": basis.lateral, "u3": basis.lateral, "theta1": basis.torsion}
+    blocks = []
+    for name, sl in basis.slices.items():
+        cols = np.flatnonzero(np.abs(Z[sl]).max(axis=0) > 0)
+        Zf = Z[:, cols]
+        _, phi = eigh(Zf.T @ integrals.stiffness @ Zf, Zf.T @ integrals.mass @ Zf)
+        block = np.zeros((Z.shape[1], counts[name]))
+        block[cols] = phi[:, : counts[name]]
+        blocks.append(block)
+    return np.concatenate(blocks, axis=1)
 
 
 @dataclass(frozen=True)
@@ -30,9 +51,11 @@ class Station:
     T: np.ndarray
 
     @classmethod
-    def at(cls, basis: ModalBasis, x: float) -> "Station":
+    def at(cls, basis: ModalBasis, x: float, foreshortening: bool = True) -> "Station":
+        """The station at x (m); foreshortening False: u1 is the axial variable itself (nsd, linear)."""
         row = lambda name: basis.field(name, x)[0]  # noqa: E731
-        return cls(x, row("s"), basis.foreshortening(x), row("u2"), row("u3"), row("theta1"))
+        P = basis.foreshortening(x) if foreshortening else np.zeros((basis.size, basis.size))
+        return cls(x, row("s"), P, row("u2"), row("u3"), row("theta1"))
 
     def deformation(self, q: np.ndarray) -> np.ndarray:
         """(u1, u2, u3, theta1) at x for each row of q (nt, nu): shape (nt, 4), m and rad (eq. 2.4)."""
@@ -47,6 +70,12 @@ class Model:
     equations: the deformation equations in the integration coordinates eta; q = transform @ eta.
     momenta: for a free base, the momentum tensors of docs/derivation.md eq. 9.2-9.3 in q, to
         second degree (the equations use them truncated when base_equations = "linear"); else None.
+    formulation: aigc | igc | nsd | linear (flexbeam.formulations);
+    nonlinear_constraints: constraints nonlinear in q (u1(L) = 0 of a tip held to the base, AIGC), in q;
+    strain: the NSD formulation's nonlinear axial strain energy, in q; else None;
+    constraint_method, baumgarte: how the constraints are solved (linear ones are eliminated whenever
+        there are nonlinear terms; the nonlinear constraints then by "elimination" = index-3
+        generalized-alpha, satisfied to the Newton tolerance, or by Baumgarte (alpha, beta), 1/s).
     frequencies: natural frequencies (rad/s) of the constrained beam with the base at rest,
         ascending (from the full modal equations with the constraints eliminated, whatever the
         constraint method).
@@ -62,6 +91,11 @@ class Model:
     tip: Station
     frequencies: np.ndarray
     momenta: Momenta | None = None
+    formulation: str = "aigc"
+    nonlinear_constraints: NonlinearConstraints | None = None
+    strain: NonlinearStrain | None = None
+    constraint_method: str = "elimination"
+    baumgarte: tuple[float, float] = (10.0, 10.0)
 
     @classmethod
     def build(
@@ -75,23 +109,31 @@ class Model:
         constraint_method: str = "elimination",
         baumgarte_alpha: float = 10.0,
         baumgarte_beta: float = 10.0,
+        formulation: str = "aigc",
     ) -> "Model":
-        integrals = build_integrals(basis, beam)
+        form = FORMULATIONS[formulation]
+        integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
         full = MotionEquations.build(integrals)
-        constraints = boundary_constraints(basis, root, tip, natural_conditions)
+        constraints, nonlinear = boundary_constraints(basis, root, tip, natural_conditions, form.nonlinear_tip_u1)
         Z = null_space_basis(basis, constraints)
-        if constraint_method == "elimination":
+        if form.modes_as_basis:
+            Z = Z @ own_modes(basis, Z, integrals)
+        nonlinear_terms = nonlinear is not None or form.nonlinear_strain
+        if constraint_method == "elimination" or nonlinear_terms:  # nonlinear terms: linear constraints eliminated
             eqs, transform = eliminate(full, Z)
         else:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
-        w2 = eigh(Z.T @ integrals.stiffness @ Z, Z.T @ integrals.mass @ Z, eigvals_only=True)
+        Zr = Z if nonlinear is None else Z @ null_space(nonlinear.c @ Z)  # at rest, u1(L) = 0 is s(L) = 0
+        w2 = eigh(Zr.T @ integrals.stiffness @ Zr, Zr.T @ integrals.mass @ Zr, eigvals_only=True)
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
         momenta = None
         if isinstance(motion, FreeBase):
             momenta = Momenta.build(integrals, beam.length, beam.mass_per_length, motion.mass, motion.inertia,
                                     motion.root_position)
-        return cls(beam, basis, motion, constraints, integrals, eqs, transform, Station.at(basis, beam.length),
-                   frequencies, momenta)
+        strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
+        return cls(beam, basis, motion, constraints, integrals, eqs, transform,
+                   Station.at(basis, beam.length, form.foreshortening), frequencies, momenta, formulation, nonlinear,
+                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta))
 
     def base_momenta(self) -> Momenta:
         """The momentum tensors of the base equations in the integration coordinates eta (free base only):
@@ -132,6 +174,13 @@ class Model:
         tip = np.stack([self.tip.S, self.tip.U2, self.tip.U3, self.tip.T]) @ shapes
         largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]
         return shapes @ (amplitudes / largest)
+
+    def constraint_residual(self, q: np.ndarray) -> np.ndarray:
+        """Max over every constraint (linear and nonlinear) of its residual, per row of q (nt, nu)."""
+        out = self.constraints.residual(q)
+        if self.nonlinear_constraints is not None:
+            out = np.maximum(out, np.abs(self.nonlinear_constraints.value(q)).max(axis=-1))
+        return out
 
     def second_order_twist(self, q: np.ndarray) -> np.ndarray | None:
         """Static tip twist (rad) that the neglected torque E (I2 - I3) u2'' u3'' would cause, per row of q.

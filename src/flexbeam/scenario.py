@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from .beam import Beam
-from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS
+from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
+from .formulations import FORMULATIONS
 from .free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
 from .integrators import METHODS, Settings
 from .model import CONSTRAINT_METHODS, Model
 from .modes import ModalBasis
 from .motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
 
-LATER_TIP_CONDITIONS = ("clamped", "pinned")
 
 
 class ScenarioError(ValueError):
@@ -164,6 +164,7 @@ class Scenario:
     settings: Settings
     understood: dict
     label: str
+    stations: tuple[float, ...] = ()  # as given (int or float): the column names write them so
 
 
 def _law(r: _Reader, step: dict, where: str, t_end: float | None) -> Law | None:
@@ -300,7 +301,12 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
-    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation"), "scenario")
+    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output"), "scenario")
+    model_t = r.table(raw, "model", "model", required=False)
+    output_t = r.table(raw, "output", "output", required=False)
+    r.unknown(model_t, ("formulation",), "model")
+    r.unknown(output_t, ("stations",), "output")
+    formulation = r.choice(model_t, "formulation", "model", tuple(FORMULATIONS), default="aigc")
     beam_t = r.table(raw, "beam", "beam")
     modes_t = r.table(raw, "modes", "modes", required=False)
     ends_t = r.table(raw, "ends", "ends")
@@ -331,12 +337,15 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "tip": None,
         "natural_conditions": r.choice(ends_t, "natural_conditions", "ends", NATURAL_CONDITIONS, default="natural"),
     }
-    tip = ends_t.get("tip")
-    if tip in LATER_TIP_CONDITIONS:
-        r.problems.append(f"ends.tip = {tip!r} restrains u1(L) and needs nonlinear constraints, which this version does not "
-                          "have yet; expected 'free'")
-    else:
-        ends["tip"] = r.choice(ends_t, "tip", "ends", ("free",))
+    ends["tip"] = r.choice(ends_t, "tip", "ends", TIP_CONDITIONS)
+    if ends["tip"] in ("clamped", "pinned") and modes["axial"] < 1:
+        r.problems.append(f"ends.tip = {ends['tip']!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")
+    stations = output_t.get("stations", [])
+    if not (isinstance(stations, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in stations)):
+        r.problems.append(f"output.stations must be a list of numbers (m along the beam), got {stations!r}")
+        stations = []
+    elif beam.get("length") and any(not 0.0 <= x <= beam["length"] for x in stations):
+        r.problems.append(f"output.stations must lie in [0, beam.length] = [0, {beam['length']:g}] m, got {stations}")
 
     t_end = r.number(sim_t, "t_end", "simulation", positive=True)
     output_step = r.number(sim_t, "output_step", "simulation", positive=True)
@@ -369,6 +378,9 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         motion, motion_understood = _free_base(r, motion_t, t_end)
         if sim["method"] != "generalized_alpha":
             r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
+        if ends["tip"] in ("clamped", "pinned") or formulation == "nsd":
+            r.problems.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
+                              "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
     elif kind == "prescribed":
         steps, chain_understood = _chain(r, motion_t, t_end)
         motion, motion_understood = PrescribedMotion(tuple(steps)), {"kind": kind, "chain": chain_understood}
@@ -376,12 +388,18 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
     if r.problems:
         raise ScenarioError(r.problems, label)
 
+    nonlinear = ends["tip"] in ("clamped", "pinned") and formulation == "aigc" or formulation == "nsd"
+    if nonlinear and sim["method"] != "generalized_alpha":
+        raise ScenarioError([f"simulation.method = {sim['method']!r} cannot integrate nonlinear constraints or strain "
+                             f"(tip {ends['tip']!r}, formulation {formulation!r}); expected 'generalized_alpha'"], label)
     understood = {
         "beam": beam,
         "modes": modes,
         "ends": ends,
         "motion": motion_understood,
         "simulation": sim,
+        "model": {"formulation": formulation},
+        "output": {"stations": [float(x) for x in stations]},
     }
     model = Model.build(
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
@@ -393,6 +411,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         constraint_method=sim["constraints"],
         baumgarte_alpha=sim["baumgarte_alpha"],
         baumgarte_beta=sim["baumgarte_beta"],
+        formulation=formulation,
     )
     if isinstance(motion, FreeBase):
         independent = model.basis.size - len(model.constraints.names)
@@ -400,4 +419,4 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
             raise ScenarioError([f"motion.initial_mode_amplitudes has {len(motion.initial_mode_amplitudes)} values; the "
                                  f"model has {independent} modes (expected at most that many)"], label)
     settings = Settings(rtol=sim["rtol"], atol=sim["atol"], step=sim.get("step"), rho_inf=sim["rho_inf"])
-    return Scenario(model, t_end, output_step, sim["method"], settings, understood, label)
+    return Scenario(model, t_end, output_step, sim["method"], settings, understood, label, tuple(stations))

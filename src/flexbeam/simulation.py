@@ -12,6 +12,7 @@ from .equations import motion_features
 from .free_base import FreeBase, rotation_vector
 from .integrators import METHODS, Settings
 from .model import Model
+from .newton_alpha import nonlinear_alpha
 
 
 @dataclass
@@ -107,18 +108,37 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     start = time.perf_counter()
     kin = model.motion.kinematics(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
     zero = np.zeros(model.equations.size)
-    keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), zero)
+    nonlinear, strain = model.nonlinear_constraints, model.strain
+    if nonlinear is not None:
+        nonlinear = nonlinear.map(model.transform)
+    if strain is not None:
+        strain = strain.map(model.transform)
+    # the nonlinear terms drive the axial coordinates from the lateral ones: count them as excited
+    seed = zero.copy()
+    if nonlinear is not None:
+        seed += np.abs(nonlinear.c).sum(axis=0)
+    if strain is not None:
+        seed += np.abs(strain.A1).sum(axis=0)
+    keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), seed)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
         scale = _observe_scale(model)
         settings = replace(settings, observe=lambda eta: model.tip.deformation(eta @ Z.T) * scale)
-    sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings)
+    if nonlinear is not None or strain is not None:
+        if method != "generalized_alpha":
+            raise ValueError(f"method {method!r} is not available with nonlinear constraints or strain; expected generalized_alpha")
+        baum = model.baumgarte if model.constraint_method == "baumgarte" else None
+        sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], settings,
+                              None if nonlinear is None else nonlinear.select(keep),
+                              None if strain is None else strain.select(keep), baum)
+    else:
+        sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
     tip = model.tip.deformation(q)
     status, rows = _status(sol, tip, model.beam.length)
     stats = _stats(model, method, sol, len(keep), wall)
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraints.residual(q[:rows]), status, stats)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats)
 
 
 FREE_METHODS = ("generalized_alpha",)
@@ -169,7 +189,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraints.residual(q[:rows]), status, stats, history)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats, history)
 
 
 def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict:

@@ -1,0 +1,115 @@
+"""Generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
+
+The deformation equations (linear, in eta after the linear constraints are eliminated) gain the
+NSD axial force f_nl(eta) and the multipliers lam of the nonlinear constraints Phi(eta) = 0
+(u1(L) = 0 of a tip held to the base, AIGC):
+
+    M eta'' + C(t) eta' + K(t) eta + f_nl(eta) + G(eta)^T lam = f(t),   G = dPhi/deta.
+
+Arnold-Bruls generalized-alpha (as for the free base, eq. 9.10): the equations hold at t_{n+1};
+per step, Newton's method on (eta''_{n+1}, lam) with the exact Jacobian. The constraint row is
+either Phi(eta_{n+1}) = 0 itself ("elimination": the index-3 form, the constraint satisfied to the
+Newton tolerance at every step) or Baumgarte's Phi'' + 2 alpha Phi' + beta^2 Phi = 0 ("baumgarte").
+Each step is a few dense array operations; the loop over steps is Python (these cases are small).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .constraints import NonlinearConstraints
+from .equations import MotionEquations, motion_features
+from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
+from .motion import PrescribedMotion
+from .nonlinear_strain import NonlinearStrain
+
+NEWTON_TOL = 1e-10
+NEWTON_MAX = 30
+
+
+def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray):
+    kin = motion.kinematics(t)
+    return eqs.coefficients(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O))
+
+
+def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
+    """Fixed-grid run; returns (d, v, steps done, message, multipliers at the nodes)."""
+    am, af, gamma, beta = _alpha_parameters(rho_inf)
+    ca = (1.0 - af) / (1.0 - am)
+    n = eqs.size
+    m = 0 if constraint is None else len(constraint.names)
+    M = eqs.mass
+    C, K, f = _coefficients(eqs, motion, grid)
+    d, v, lam = np.zeros((len(grid), n)), np.zeros((len(grid), n)), np.zeros((len(grid), m))
+    d[0], v[0] = d0, v0
+
+    def parts(k, x, xd):
+        """Residual pieces at node k for state (x, xd): linear force, NSD force and tangent, G, Phi, Phi' terms."""
+        force = C[k] @ xd + K[k] @ x - f[k]
+        tangent = K[k]
+        if strain is not None:
+            fnl, Knl = strain.force(x)
+            force, tangent = force + fnl, tangent + Knl
+        return force, tangent
+
+    # initial accelerations: M z + force + G^T lam = 0 with Phi'' = G z - v^T P v = 0
+    force, _ = parts(0, d0, v0)
+    if m:
+        G = constraint.gradient(d0)
+        A = np.block([[M, G.T], [G, np.zeros((m, m))]])
+        rhs = np.concatenate([-force, np.einsum("i,mij,j->m", v0, constraint.P, v0)])
+        sol = np.linalg.solve(A, rhs)
+        z, lam[0] = sol[:n], sol[n:]
+    else:
+        z = np.linalg.solve(M, -force)
+    a = z.copy()
+    alpha_b, beta_b = baumgarte if baumgarte else (0.0, 0.0)
+    for k in range(len(grid) - 1):
+        h = grid[k + 1] - grid[k]
+        bd = d[k] + h * v[k] + h * h * (0.5 - beta) * a
+        bv = v[k] + h * (1.0 - gamma) * a
+        ac = (af * z - am * a) / (1.0 - am)
+        zn, ln = z.copy(), lam[k].copy()
+        for _ in range(NEWTON_MAX):
+            an = ca * zn + ac
+            x, xd = bd + h * h * beta * an, bv + h * gamma * an
+            force, tangent = parts(k + 1, x, xd)
+            J = M + gamma * h * ca * C[k + 1] + beta * h * h * ca * tangent
+            r = M @ zn + force
+            if m:
+                G = constraint.gradient(x)
+                r = r + G.T @ ln
+                J = J - beta * h * h * ca * np.einsum("m,mij->ij", ln, constraint.P)
+                if baumgarte:
+                    phi, dphi = constraint.value(x), G @ xd
+                    rc = G @ zn - np.einsum("i,mij,j->m", xd, constraint.P, xd) + 2 * alpha_b * dphi + beta_b**2 * phi
+                    Jc = G * (1.0 + 2 * alpha_b * gamma * h * ca + beta_b**2 * beta * h * h * ca)
+                else:  # index 3: Phi(eta_{n+1}) = 0, scaled by 1 / (beta' h^2)
+                    rc = constraint.value(x) / (beta * h * h * ca)
+                    Jc = G
+                r = np.concatenate([r, rc])
+                J = np.block([[J, G.T], [Jc, np.zeros((m, m))]])
+            step = np.linalg.solve(J, -r)
+            zn, ln = zn + step[:n], ln + step[n:]
+            if not np.all(np.isfinite(step)):
+                return d[: k + 1], v[: k + 1], k, f"non-finite state after t = {grid[k]:.6g} s", lam[: k + 1]
+            if np.abs(step[:n]).max() <= NEWTON_TOL * (np.abs(zn).max() + 1e-300):
+                break
+        else:
+            return d[: k + 1], v[: k + 1], k, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s", lam[: k + 1]
+        a = ca * zn + ac
+        d[k + 1], v[k + 1], lam[k + 1] = bd + h * h * beta * a, bv + h * gamma * a, ln
+        z = zn
+    return d, v, len(grid) - 1, "", lam
+
+
+def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
+                    constraint: NonlinearConstraints | None, strain: NonlinearStrain | None,
+                    baumgarte: tuple[float, float] | None) -> Solution:
+    """Step doubling over `_run`; constraint and strain in the integration coordinates; baumgarte: (alpha, beta) or None."""
+    def run(grid):
+        return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, strain, baumgarte)
+
+    def finish(grid, d, v, lam, status, message, steps, evaluations, h, err):
+        return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
+
+    return step_doubling(run, t_out, motion.breakpoints, settings, finish)

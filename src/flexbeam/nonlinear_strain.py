@@ -1,0 +1,56 @@
+"""The NSD formulation's axial strain energy, quartic in q (docs/derivation.md section 10).
+
+With u1 the axial variable, the axial strain is eps = u1' + 1/2 (u2'^2 + u3'^2) and
+V_axial = 1/2 int EA eps^2 dx. Its quadratic part, 1/2 int EA u1'^2, is in the elastic stiffness
+K0; this module gives the rest as a force f_nl(q) = dV_axial/dq - K_axial q and its tangent. At the
+quadrature points x_k, with a_k = Phi_u1'(x_k) and g_k = a_k + u2'(x_k) Phi_2'(x_k) + u3'(x_k) Phi_3'(x_k),
+
+    dV_axial/dq = sum_k w_k EA eps_k g_k,   d2V_axial/dq2 = sum_k w_k EA (g_k g_k^T + eps_k B_k),
+    B_k = Phi_2'^T Phi_2' + Phi_3'^T Phi_3' at x_k.
+
+Vectorised over the points: a few dense products per evaluation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .beam import Beam
+from .modes import ModalBasis, gauss_rule
+
+
+@dataclass(frozen=True)
+class NonlinearStrain:
+    """Arrays at the quadrature points: A1, D2, D3 (nx, n) slopes of u1, u2, u3 modes; wEA (nx,) N m."""
+
+    A1: np.ndarray
+    D2: np.ndarray
+    D3: np.ndarray
+    wEA: np.ndarray
+
+    @classmethod
+    def build(cls, basis: ModalBasis, beam: Beam) -> "NonlinearStrain":
+        rule = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4)
+        x = rule.points
+        return cls(basis.field("s", x, 1), basis.field("u2", x, 1), basis.field("u3", x, 1),
+                   rule.weights * beam.axial_stiffness)
+
+    def map(self, Z: np.ndarray) -> "NonlinearStrain":
+        """In coordinates eta with q = Z eta."""
+        return NonlinearStrain(self.A1 @ Z, self.D2 @ Z, self.D3 @ Z, self.wEA)
+
+    def select(self, keep: np.ndarray) -> "NonlinearStrain":
+        """The terms of the coordinates `keep` only (the others being zero)."""
+        return NonlinearStrain(self.A1[:, keep], self.D2[:, keep], self.D3[:, keep], self.wEA)
+
+    def force(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_nl, its tangent): the axial elastic force beyond K0 q (N, generalized) and d f_nl / dq."""
+        s2, s3 = self.D2 @ q, self.D3 @ q
+        lin = self.A1 @ q
+        eps = lin + 0.5 * (s2**2 + s3**2)
+        g = self.A1 + s2[:, None] * self.D2 + s3[:, None] * self.D3
+        w = self.wEA
+        force = g.T @ (w * eps) - self.A1.T @ (w * lin)
+        tangent = (g.T * w) @ g + (self.D2.T * (w * eps)) @ self.D2 + (self.D3.T * (w * eps)) @ self.D3
+        return force, tangent - (self.A1.T * w) @ self.A1
