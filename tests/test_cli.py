@@ -50,7 +50,7 @@ BAD = [
     ("length = 10.0", "length = 10.0\ncolour = 3", "beam.colour is not a known key"),
     ('law = "spinup"', 'law = "warp"', "motion.chain[0].law must be one of"),
     ('root = "clamped"', 'root = "glued"', "ends.root must be one of"),
-    ('tip = "free"', 'tip = "clamped"', "ends.tip = 'clamped' restrains u1(L)"),
+    ('tip = "free"', 'tip = "welded"', "ends.tip must be one of: free, clamped, pinned"),
     ("output_step = 0.01", "output_step = 30.0", "simulation.output_step must be <= t_end"),
     ("lateral = 5", "lateral = 0", "modes.lateral must be >= 1"),
     ('kind = "prescribed"', 'kind = "free"', "motion.base_mass is missing"),
@@ -74,6 +74,11 @@ def test_bad_input_names_the_key_and_writes_nothing(tmp_path, old, new, message)
     text = builtin_text("spinup")
     assert old in text
     assert_refused(tmp_path, text.replace(old, new, 1), message)
+
+
+def test_held_tip_needs_the_stretch(tmp_path):
+    text = builtin_text("spinup").replace('tip = "free"', 'tip = "clamped"').replace("axial = 3", "axial = 0")
+    assert_refused(tmp_path, text, "ends.tip = 'clamped' restrains u1(L), which needs the stretch: modes.axial must be >= 1")
 
 
 def test_all_problems_reported_at_once(tmp_path):
