@@ -62,7 +62,10 @@ class Settings:
     step: fixed step of generalized_alpha (s), None = chosen by step doubling;
     rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
     initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;
-    observe: maps coordinates (nt, n) to the observed outputs (nt, k) used for error control.
+    observe: maps coordinates (nt, n) to the observed outputs (nt, k) used for error control;
+    confirm: accept only after two successive estimates within the tolerance (set for nonlinear
+        problems, whose frequencies grow with the amplitude: two too-long steps can damp the same
+        oscillation out and agree).
     """
 
     rtol: float = 1e-2
@@ -72,6 +75,7 @@ class Settings:
     initial_step: float | None = None
     max_halvings: int = 8
     observe: Callable[[np.ndarray], np.ndarray] | None = None
+    confirm: bool = False
 
 
 def _features(motion: PrescribedMotion, t: np.ndarray):
@@ -187,8 +191,8 @@ def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Setti
             tol = settings.rtol * np.abs(y).max(axis=0) + settings.atol
             # The change from h to h/2 bounds the error of the h/2 solution when the error falls at
             # least as fast as h (it is 3 times the error for an asymptotic h^2): conservative.
-            err = float((np.abs(y[::2] - previous).max(axis=0) / tol).max())
-            if err <= 1.0:
+            last_err, err = err, float((np.abs(y[::2] - previous).max(axis=0) / tol).max())
+            if err <= 1.0 and (not settings.confirm or (last_err is not None and last_err <= 1.0)):
                 return finish(grid, d, v, nodes, 0, "converged by step doubling", steps, evaluations, h, err)
         previous = y
     return finish(grid, d, v, nodes, -1, f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {h:.4g} s)",

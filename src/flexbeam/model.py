@@ -96,6 +96,7 @@ class Model:
     strain: NonlinearStrain | None = None
     constraint_method: str = "elimination"
     baumgarte: tuple[float, float] = (10.0, 10.0)
+    tip_held: bool = False
 
     @classmethod
     def build(
@@ -133,7 +134,7 @@ class Model:
         strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
         return cls(beam, basis, motion, constraints, integrals, eqs, transform,
                    Station.at(basis, beam.length, form.foreshortening), frequencies, momenta, formulation, nonlinear,
-                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta))
+                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free")
 
     def base_momenta(self) -> Momenta:
         """The momentum tensors of the base equations in the integration coordinates eta (free base only):
@@ -174,6 +175,18 @@ class Model:
         tip = np.stack([self.tip.S, self.tip.U2, self.tip.U3, self.tip.T]) @ shapes
         largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]
         return shapes @ (amplitudes / largest)
+
+    @property
+    def observed(self) -> tuple[Station, ...]:
+        """The stations whose deformation step doubling controls: the tip, and the midspan when the
+        tip is held to the base (its deflection is then zero)."""
+        if not self.tip_held:
+            return (self.tip,)
+        return (self.tip, Station.at(self.basis, self.beam.length / 2, FORMULATIONS[self.formulation].foreshortening))
+
+    def observed_deformation(self, q: np.ndarray) -> np.ndarray:
+        """(u1, u2, u3, theta1) of each observed station, side by side: (nt, 4 k)."""
+        return np.concatenate([s.deformation(q) for s in self.observed], axis=1)
 
     def constraint_residual(self, q: np.ndarray) -> np.ndarray:
         """Max over every constraint (linear and nonlinear) of its residual, per row of q (nt, nu)."""

@@ -22,7 +22,8 @@ from .integrators import Settings, Solution, _alpha_parameters, _interpolate, st
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
 
-NEWTON_TOL = 1e-10
+NEWTON_TOL = 1e-9  # relative change of eta'' that ends the iteration
+ROUNDOFF_TOL = 1e-6  # ... or below this one, once the changes stop falling (round-off of stiff axial terms)
 NEWTON_MAX = 30
 
 
@@ -69,6 +70,7 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
         bv = v[k] + h * (1.0 - gamma) * a
         ac = (af * z - am * a) / (1.0 - am)
         zn, ln = z.copy(), lam[k].copy()
+        last = np.inf
         for _ in range(NEWTON_MAX):
             an = ca * zn + ac
             x, xd = bd + h * h * beta * an, bv + h * gamma * an
@@ -92,8 +94,10 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
             zn, ln = zn + step[:n], ln + step[n:]
             if not np.all(np.isfinite(step)):
                 return d[: k + 1], v[: k + 1], k, f"non-finite state after t = {grid[k]:.6g} s", lam[: k + 1]
-            if np.abs(step[:n]).max() <= NEWTON_TOL * (np.abs(zn).max() + 1e-300):
+            change = np.abs(step[:n]).max() / (np.abs(zn).max() + 1e-300)
+            if change <= NEWTON_TOL or (change <= ROUNDOFF_TOL and change > 0.5 * last):
                 break
+            last = change
         else:
             return d[: k + 1], v[: k + 1], k, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s", lam[: k + 1]
         a = ca * zn + ac

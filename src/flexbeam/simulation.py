@@ -123,12 +123,12 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
         scale = _observe_scale(model)
-        settings = replace(settings, observe=lambda eta: model.tip.deformation(eta @ Z.T) * scale)
+        settings = replace(settings, observe=lambda eta: model.observed_deformation(eta @ Z.T) * np.tile(scale, len(model.observed)))
     if nonlinear is not None or strain is not None:
         if method != "generalized_alpha":
             raise ValueError(f"method {method!r} is not available with nonlinear constraints or strain; expected generalized_alpha")
         baum = model.baumgarte if model.constraint_method == "baumgarte" else None
-        sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], settings,
+        sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], replace(settings, confirm=True),
                               None if nonlinear is None else nonlinear.select(keep),
                               None if strain is None else strain.select(keep), baum)
     else:

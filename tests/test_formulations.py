@@ -1,0 +1,137 @@
+"""The formulations AIGC improves on, and the classes of problem each solves (issue: "why AIGC").
+
+Bending-dominated: the spin-up beam against the Exudyn ANCF references (validation/reference).
+Membrane-dominated: the clamped-clamped strip (validation.md V2) against the Exudyn reference
+(validation/reference/strip_membrane.csv). NSD's strain energy against an independent quadrature.
+"""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexbeam import Beam, ModalBasis, Model, PrescribedMotion
+from flexbeam.io import station_columns
+from flexbeam.nonlinear_strain import NonlinearStrain
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import simulate
+
+REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"
+
+
+def run(raw, formulation, **simulation):
+    raw = copy.deepcopy(raw)
+    raw.setdefault("model", {})["formulation"] = formulation
+    raw["simulation"].update(simulation)
+    sc = parse(raw)
+    return sc, simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+
+
+def percent_of_peak(t, y, ref_t, ref_y):
+    inside = ref_t <= t[-1] + 1e-12
+    return 100.0 * np.abs(np.interp(ref_t[inside], t, y) - ref_y[inside]).max() / np.abs(ref_y).max()
+
+
+@pytest.mark.parametrize("name, reference, limits", [
+    ("spinup", "spinup_os4.csv", {"aigc": 0.5, "igc": 0.5, "nsd": 1.0}),
+    ("spinup10", "spinup_os10.csv", {"aigc": 0.5, "igc": 0.5, "nsd": 1.5}),
+])
+def test_bending_dominated(name, reference, limits):
+    """AIGC and IGC solve the spin-up (measured 0.2-0.3 % of peak), NSD less well (0.2-1 %), and the
+    linear model, without geometric stiffening, diverges once the spin exceeds the first bending
+    frequency (3.80 rad/s): the run stops with the tip beyond the beam length before the ramp ends."""
+    raw, _ = load(name)
+    ref = np.loadtxt(REFERENCE / reference, delimiter=",", skiprows=1)
+    for formulation, limit in limits.items():
+        _, r = run(raw, formulation)
+        assert r.ok, formulation
+        for column in (1, 2):  # tip u1, u2
+            assert percent_of_peak(r.t, r.tip[:, column - 1], ref[:, 0], ref[:, column]) < limit, formulation
+    _, r = run(raw, "linear")
+    assert not r.ok and "exceeds the beam length" in r.status and r.t[-1] < 15.0
+
+
+def test_cantilever_igc_basis_is_the_cantilever_modes():
+    """IGC's basis (the beam's own modes, no constraints) gives the cantilever frequencies."""
+    beam = Beam(length=2.0, mass_per_length=3.0, area=1e-3, youngs_modulus=1e9, I2=2e-7, I3=3e-7,
+                torsion_constant=1e-7, shear_modulus=4e8, rotatory_inertia=False)
+    model = Model.build(beam, ModalBasis(2.0, 2, 6, 2), PrescribedMotion(()), formulation="igc")
+    assert model.constraints.residual(model.transform.T).max() < 1e-12  # every basis vector satisfies the root conditions
+    EI3 = beam.youngs_modulus * beam.I3
+    expected = np.array([1.87510, 4.69409, 7.85476]) ** 2 * np.sqrt(EI3 / (3.0 * 2.0**4))
+    w = model.frequencies
+    lateral = np.sort([x for x in w if any(abs(x / e - 1) < 2e-3 for e in expected)])
+    np.testing.assert_allclose(lateral[:3], expected, rtol=2e-3)  # u2 family (EI3), in the spectrum
+
+
+def test_nsd_strain_force_is_the_gradient_of_the_strain_energy():
+    """Against the axial strain energy 1/2 int EA (u1' + 1/2 (u2'^2 + u3'^2))^2 by an independent
+    quadrature (numpy's Gauss-Legendre on [0, L], the package's modal functions only): force by
+    central differences, tangent by differences of the force."""
+    beam = Beam(length=2.0, mass_per_length=3.0, area=1e-3, youngs_modulus=1e9, I2=2e-7, I3=3e-7,
+                torsion_constant=1e-7, shear_modulus=4e8)
+    basis = ModalBasis(2.0, 3, 3, 1)
+    strain = NonlinearStrain.build(basis, beam)
+    z, w = np.polynomial.legendre.leggauss(40)
+    x, w = 1.0 + z, w  # [0, 2]
+    A1, D2, D3 = basis.field("s", x, 1), basis.field("u2", x, 1), basis.field("u3", x, 1)
+    EA = beam.youngs_modulus * beam.area
+
+    def energy_beyond_quadratic(q):
+        lin = A1 @ q
+        eps = lin + 0.5 * ((D2 @ q) ** 2 + (D3 @ q) ** 2)
+        return 0.5 * EA * np.sum(w * (eps**2 - lin**2))
+
+    rng = np.random.default_rng(2)
+    q = 0.01 * rng.normal(size=basis.size)
+    f, K = strain.force(q)
+    h = 1e-6
+    E = np.eye(basis.size)
+    f_fd = np.array([(energy_beyond_quadratic(q + h * e) - energy_beyond_quadratic(q - h * e)) / (2 * h) for e in E])
+    np.testing.assert_allclose(f, f_fd, rtol=1e-6, atol=1e-9 * np.abs(f).max())
+    K_fd = np.stack([(strain.force(q + h * e)[0] - strain.force(q - h * e)[0]) / (2 * h) for e in E], axis=1)
+    np.testing.assert_allclose(K, K_fd, rtol=1e-5, atol=1e-7 * np.abs(K).max())
+
+
+@pytest.fixture(scope="module")
+def strip_runs():
+    raw, _ = load("strip")
+    out = {}
+    for formulation in ("aigc", "igc", "nsd", "linear"):
+        sc, r = run(raw, formulation)
+        names, values = station_columns(sc.model, r, sc.stations)
+        out[formulation] = (r, dict(zip(names, values.T)))
+    return out
+
+
+def test_membrane_dominated(strip_runs):
+    """The strip held at both ends: AIGC (through the nonlinear constraint u1(L) = 0) and NSD (through its
+    nonlinear strain) carry the load by membrane tension; IGC, which can only impose s(L) = 0, and the
+    linear model lose the tension and deflect about 10 times more (bending-only: 25 mm static)."""
+    mid = {f: np.abs(cols["u2_at_0.5"]).max() for f, (_, cols) in strip_runs.items()}
+    assert all(r.ok for r, _ in strip_runs.values())
+    assert mid["igc"] > 5 * mid["aigc"] and mid["linear"] > 5 * mid["aigc"]
+    assert mid["nsd"] == pytest.approx(mid["aigc"], rel=0.05)
+    ref_path = REFERENCE / "strip_membrane.csv"
+    if ref_path.exists():
+        names = ref_path.read_text().splitlines()[0].split(",")
+        ref = np.loadtxt(ref_path, delimiter=",", skiprows=1)
+        for formulation in ("aigc", "nsd"):
+            r, cols = strip_runs[formulation]
+            for column in ("u2_at_0.5", "u2_at_0.25"):
+                assert percent_of_peak(r.t, cols[column], ref[:, 0], ref[:, names.index(column)]) < 3.0, (formulation, column)
+
+
+def test_nonlinear_constraint_held_and_baumgarte_agrees():
+    """Index-3 (default): u1(L) = 0 to the Newton tolerance at the steps (output: interpolation error);
+    Baumgarte (alpha = beta = 50 1/s) drifts but agrees."""
+    raw, _ = load("strip")
+    sc, exact = run(raw, "aigc")
+    _, baum = run(raw, "aigc", constraints="baumgarte", baumgarte_alpha=50.0, baumgarte_beta=50.0)
+    mid_exact = station_columns(sc.model, exact, sc.stations)[1][:, 1]
+    mid_baum = station_columns(sc.model, baum, sc.stations)[1][:, 1]
+    assert np.abs(mid_baum - mid_exact).max() < 0.02 * np.abs(mid_exact).max()
+    peak_u1 = np.abs(station_columns(sc.model, exact, sc.stations)[1][:, 0]).max()
+    assert exact.constraint_residual.max() < 1e-2 * max(peak_u1, 1e-6)
