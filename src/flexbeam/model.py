@@ -1,13 +1,14 @@
 """The immutable model: beam, modal basis, constraints and base motion, with every integral precomputed."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import eigh, null_space
 
 from .beam import Beam
 from .constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
+from .damping import Damping
 from .equations import MotionEquations
 from .formulations import FORMULATIONS
 from .free_base import FreeBase
@@ -111,6 +112,7 @@ class Model:
         baumgarte_alpha: float = 10.0,
         baumgarte_beta: float = 10.0,
         formulation: str = "aigc",
+        damping: Damping | None = None,
     ) -> "Model":
         form = FORMULATIONS[formulation]
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
@@ -119,6 +121,8 @@ class Model:
         Z = null_space_basis(basis, constraints)
         if form.modes_as_basis:
             Z = Z @ own_modes(basis, Z, integrals)
+        if damping is not None and not damping.off:
+            full = replace(full, damping0=damping.matrix(integrals.mass, integrals.stiffness, Z))
         nonlinear_terms = nonlinear is not None or form.nonlinear_strain
         if constraint_method == "elimination" or nonlinear_terms:  # nonlinear terms: linear constraints eliminated
             eqs, transform = eliminate(full, Z)

@@ -16,6 +16,7 @@ import numpy as np
 
 from .beam import Beam
 from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
+from .damping import Damping
 from .formulations import FORMULATIONS
 from .free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
 from .integrators import METHODS, Settings
@@ -301,7 +302,11 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
-    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output"), "scenario")
+    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output", "damping"), "scenario")
+    damping_t = r.table(raw, "damping", "damping", required=False)
+    r.unknown(damping_t, ("mass_proportional", "stiffness_proportional", "modal_ratio"), "damping")
+    damping = {k: r.number(damping_t, k, "damping", default=0.0, nonneg=True)
+               for k in ("mass_proportional", "stiffness_proportional", "modal_ratio")}
     model_t = r.table(raw, "model", "model", required=False)
     output_t = r.table(raw, "output", "output", required=False)
     r.unknown(model_t, ("formulation",), "model")
@@ -400,6 +405,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "simulation": sim,
         "model": {"formulation": formulation},
         "output": {"stations": [float(x) for x in stations]},
+        "damping": damping,
     }
     model = Model.build(
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
@@ -412,6 +418,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         baumgarte_alpha=sim["baumgarte_alpha"],
         baumgarte_beta=sim["baumgarte_beta"],
         formulation=formulation,
+        damping=Damping(**damping),
     )
     if isinstance(motion, FreeBase):
         independent = model.basis.size - len(model.constraints.names)

@@ -1,0 +1,37 @@
+"""Structural damping, default off (docs/derivation.md section 11).
+
+Either Rayleigh, D = a M + b K0 (a in 1/s, b in s: the damping ratio of a mode of frequency w is
+a / (2 w) + b w / 2), or one modal damping ratio zeta for every mode of the beam at rest,
+D = M Phi diag(2 zeta w) Phi^T M with Phi the mass-normalised modes (the undamped modes keep their
+shapes and decay as exp(-zeta w t)). Added to the damping of the deformation equations.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigh
+
+
+@dataclass(frozen=True)
+class Damping:
+    """mass_proportional a (1/s), stiffness_proportional b (s), modal_ratio zeta (1)."""
+
+    mass_proportional: float = 0.0
+    stiffness_proportional: float = 0.0
+    modal_ratio: float = 0.0
+
+    @property
+    def off(self) -> bool:
+        return self.mass_proportional == 0 and self.stiffness_proportional == 0 and self.modal_ratio == 0
+
+    def matrix(self, M: np.ndarray, K: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """D (nu, nu) for the modal mass M and stiffness K0; Z: the constrained coordinates (q = Z eta,
+        Z^T Z = 1), in which the modes at rest are taken."""
+        D = self.mass_proportional * M + self.stiffness_proportional * K
+        if self.modal_ratio:
+            Mz, Kz = Z.T @ M @ Z, Z.T @ K @ Z
+            w2, phi = eigh(Kz, Mz)
+            modal = (Mz @ phi) * (2.0 * self.modal_ratio * np.sqrt(np.clip(w2, 0.0, None))) @ (Mz @ phi).T
+            D = D + Z @ modal @ Z.T
+        return D
