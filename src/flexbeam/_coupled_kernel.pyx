@@ -55,17 +55,18 @@ cdef class Kernel:
     cdef const double[:, ::1] M, D0, K0, Fs, S1, h1, I0
     cdef const double[:, :, ::1] Cs, Ks, S2, h2, I1
     cdef const double[:, :, :, ::1] I2
-    cdef const double[::1] S0, rho
+    cdef const double[::1] S0, rho, gravity
     cdef const long[::1] rot, trans
     cdef double[:, ::1] G, C, Tj, dS, Hc, A, It, Jfd
     cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
 
-    def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans):
+    def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity):
+        """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components."""
         self.M, self.D0, self.Cs, self.K0, self.Ks, self.Fs = M, D0, Cs, K0, Ks, Fs
         self.mass, self.S0, self.S1, self.S2, self.I0, self.I1, self.I2, self.h1, self.h2 = mass, S0, S1, S2, I0, I1, I2, h1, h2
-        self.rho, self.rot, self.trans = rho, rot, trans
+        self.rho, self.rot, self.trans, self.gravity = rho, rot, trans, gravity
         self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
@@ -108,6 +109,7 @@ cdef class Kernel:
         cdef double grot[3]
         cdef double gtr[3]
         cdef double feat[12]
+        cdef double gA[3]
         cdef double x, y, tr
         for a in range(3):
             w[a] = 0.0; wd[a] = 0.0; acc[a] = 0.0
@@ -119,6 +121,9 @@ cdef class Kernel:
         for i in range(n):
             self.eta[i] = d[nb + i]
             self.etad[i] = v[nb + i]
+        # gravity in A: it acts as an acceleration -g of everything (equivalence principle)
+        for a in range(3):
+            gA[a] = R[0, a] * self.gravity[0] + R[1, a] * self.gravity[1] + R[2, a] * self.gravity[2]
         # loads: force (base, inertial), torque (base, inertial)
         for a in range(3):
             F[a] = load[3 + a] + R[a, 0] * load[0] + R[a, 1] * load[1] + R[a, 2] * load[2]
@@ -149,7 +154,7 @@ cdef class Kernel:
             for k in range(6):
                 x = x + pairs[k] * self.G[3 + k, i]
             for c in range(3):
-                x = x + cen[c] * self.G[9 + c, i]
+                x = x + (cen[c] - gA[c]) * self.G[9 + c, i]
             r = nb + i
             self.rhs[r] = -x
             for j in range(nr):
@@ -196,15 +201,16 @@ cdef class Kernel:
         for a in range(3):
             Hw[a] = Iq[3 * a] * w[0] + Iq[3 * a + 1] * w[1] + Iq[3 * a + 2] * w[2] + h[a]
         cross(w, Hw, t1)
+        cross(S, gA, t2)  # the moment of the beam's weight about A*
         for a in range(3):
-            grot[a] = tq[a] - (Idot[3 * a] * w[0] + Idot[3 * a + 1] * w[1] + Idot[3 * a + 2] * w[2] + t1[a] + qh[a])
+            grot[a] = tq[a] + t2[a] - (Idot[3 * a] * w[0] + Idot[3 * a + 1] * w[1] + Idot[3 * a + 2] * w[2] + t1[a] + qh[a])
         cross(w, Sd, t1)
         cross(w, S, t2)
         cross(w, t2, t3)
         for c in range(3):
             t2[c] = qS[c] + 2.0 * t1[c] + t3[c]
         for a in range(3):
-            gtr[a] = F[a] - (R[a, 0] * t2[0] + R[a, 1] * t2[1] + R[a, 2] * t2[2])
+            gtr[a] = F[a] + self.mass * self.gravity[a] - (R[a, 0] * t2[0] + R[a, 1] * t2[1] + R[a, 2] * t2[2])
         skew(S, skS)
         for r in range(nr):
             a = self.rot[r]
@@ -242,7 +248,7 @@ cdef class Kernel:
         for k in range(6):
             feat[3 + k] = pairs[k]
         for a in range(3):
-            feat[9 + a] = t1[a] + t2[a] + cen[a]
+            feat[9 + a] = t1[a] + t2[a] + cen[a] - gA[a]
         for m in range(12):
             if feat[m] != 0.0:
                 x = cd * feat[m]

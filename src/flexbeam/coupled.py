@@ -68,7 +68,7 @@ class CoupledSystem:
         arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)
         tensors = (m.S0, m.S1, m.S2, m.I0, m.I1, m.I2, m.h1, m.h2, self.base.root_position)
         return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
-                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_))
+                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float))
 
     def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
         """The 12 load components at the times t, (nt, 12): force (base axes, inertial axes), torque (base, inertial).

@@ -78,7 +78,7 @@ class FreeBase:
     initial_velocity: m/s of A*, inertial axes; initial_tip_displacement: (u2, u3) of the tip, m, base
     axes, given by the static shape under a tip force (the beam starts at rest in it);
     initial_mode_amplitudes: amplitudes of the natural modes at rest (m or rad at the tip, see
-    Model.modal_deflection), added to it; base_equations: "linear" (momenta to first degree
+    Model.modal_deflection), added to it; gravity: m/s^2, inertial components; base_equations: "linear" (momenta to first degree
     in the deformation, the seed's equations) or "quadratic" (to second degree: conservative).
     """
 
@@ -92,6 +92,7 @@ class FreeBase:
     initial_tip_displacement: tuple[float, float] = (0.0, 0.0)
     initial_mode_amplitudes: tuple[float, ...] = ()
     base_equations: str = "quadratic"
+    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def rotation_axes(self) -> np.ndarray:

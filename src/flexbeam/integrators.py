@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 
 from ._alpha_kernel import march
-from .equations import MotionEquations, motion_features
+from .equations import MotionEquations
 from .motion import PrescribedMotion
 
 
@@ -78,11 +78,6 @@ class Settings:
     confirm: bool = False
 
 
-def _features(motion: PrescribedMotion, t: np.ndarray):
-    kin = motion.kinematics(t)
-    return kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O)
-
-
 def step_grid(t_end: float, h: float, breakpoints: tuple[float, ...], refine: int = 1) -> np.ndarray:
     """Times 0 = t_0 < ... < t_N = t_end with steps <= h / refine that fall on every breakpoint inside.
 
@@ -125,7 +120,7 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     n = eqs.size
     am, af, gamma, beta = _alpha_parameters(rho_inf)
     h = np.diff(grid)
-    omega, features = _features(motion, np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
+    omega, features = motion.features(np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
     C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
     out = np.empty((len(grid), 3 * n))
     out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)])
@@ -216,7 +211,7 @@ def _scipy_method(name: str):
         Minv = np.linalg.inv(eqs.mass)
 
         def parts(t):
-            om, c = _features(motion, np.array([t]))
+            om, c = motion.features(np.array([t]))
             C, K, f = eqs.coefficients(om, c)
             return Minv @ C[0], Minv @ K[0], Minv @ f[0]
 

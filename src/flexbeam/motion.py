@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .equations import motion_features
+
 LAW_PARAMETERS = {
     "constant": ("value",),
     "constant_rate": ("rate",),
@@ -134,13 +136,24 @@ def _rotate_frame(R: np.ndarray, axis: int, angle: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PrescribedMotion:
-    """A chain of steps that gives the base frame A as a function of time."""
+    """A chain of steps that gives the base frame A as a function of time, and uniform gravity.
+
+    gravity: (3,) m/s^2, inertial components; by the equivalence principle it enters the beam's
+    equations as an acceleration -g of the base (`features`).
+    """
 
     chain: tuple[ChainStep, ...]
+    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
         return tuple(sorted({b for step in self.chain if step.law for b in step.law.breakpoints}))
+
+    def features(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(omega (nt, 3), the 12 motion features (nt, 12)) at the times t, with a_O - g for a_O."""
+        kin = self.kinematics(t)
+        apparent = kin.acc_O - np.einsum("tji,j->ti", kin.rotation, np.asarray(self.gravity, float))
+        return kin.omega, motion_features(kin.omega, kin.omega_dot, apparent)
 
     def kinematics(self, t: np.ndarray) -> BaseKinematics:
         """Compose the chain at the times t (s): docs/derivation.md eq. 1.1-1.2."""

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .constraints import NonlinearConstraints
-from .equations import MotionEquations, motion_features
+from .equations import MotionEquations
 from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
@@ -28,8 +28,7 @@ NEWTON_MAX = 30
 
 
 def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray):
-    kin = motion.kinematics(t)
-    return eqs.coefficients(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O))
+    return eqs.coefficients(*motion.features(t))
 
 
 def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):

@@ -144,10 +144,10 @@ BEAM_KEYS = ("length", "mass_per_length", "area", "youngs_modulus", "shear_modul
              "torsion_constant", "eccentricity", "rotatory_inertia")
 MODES_KEYS = ("axial", "lateral", "torsion")
 ENDS_KEYS = ("root", "tip", "natural_conditions")
-MOTION_KEYS = ("kind", "chain")
+MOTION_KEYS = ("kind", "chain", "gravity")
 FREE_MOTION_KEYS = ("kind", "base_mass", "base_inertia", "root_position", "free_dofs", "initial_angular_velocity",
                     "initial_velocity", "initial_tip_displacement", "initial_mode_amplitudes", "base_equations",
-                    "torques", "forces")
+                    "torques", "forces", "gravity")
 LOAD_LAWS = ("constant", "pulse", "sine", "table")
 SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
                    "baumgarte_alpha", "baumgarte_beta")
@@ -290,8 +290,11 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
     forces, forces_u = _loads(r, motion, "forces", t_end)
     if None in (mass, inertia, root, dofs, w0, v0, tip0, modes0, equations):
         return None, {}
+    gravity = r.vector(motion, "gravity", where, 3, default=[0.0, 0.0, 0.0])
+    if gravity is None:
+        return None, {}
     base = FreeBase(mass, np.array(inertia), np.array(root), tuple(dofs), tuple(torques + forces), np.array(w0),
-                    np.array(v0), tuple(tip0), tuple(float(a) for a in modes0), equations)
+                    np.array(v0), tuple(tip0), tuple(float(a) for a in modes0), equations, tuple(gravity))
     r.problems.extend(f"motion.{p}" for p in base.problems())
     understood = {"kind": "free", "base_mass": mass, "base_inertia": inertia, "root_position": root, "free_dofs": dofs,
                   "initial_angular_velocity": w0, "initial_velocity": v0, "initial_tip_displacement": tip0,
@@ -388,7 +391,9 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
                               "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
     elif kind == "prescribed":
         steps, chain_understood = _chain(r, motion_t, t_end)
-        motion, motion_understood = PrescribedMotion(tuple(steps)), {"kind": kind, "chain": chain_understood}
+        gravity = r.vector(motion_t, "gravity", "motion", 3, default=[0.0, 0.0, 0.0]) or [0.0, 0.0, 0.0]
+        motion = PrescribedMotion(tuple(steps), tuple(gravity))
+        motion_understood = {"kind": kind, "chain": chain_understood, "gravity": gravity}
 
     if r.problems:
         raise ScenarioError(r.problems, label)

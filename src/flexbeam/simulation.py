@@ -8,7 +8,6 @@ import numpy as np
 
 from .coupled import CoupledSystem, excited_coordinates, rest_frequencies
 from .coupled_alpha import coupled_alpha
-from .equations import motion_features
 from .free_base import FreeBase, rotation_vector
 from .integrators import METHODS, Settings
 from .model import Model
@@ -106,7 +105,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
         settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
-    kin = model.motion.kinematics(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
+    omega, features = model.motion.features(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
     zero = np.zeros(model.equations.size)
     nonlinear, strain = model.nonlinear_constraints, model.strain
     if nonlinear is not None:
@@ -119,7 +118,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
         seed += np.abs(nonlinear.c).sum(axis=0)
     if strain is not None:
         seed += np.abs(strain.A1).sum(axis=0)
-    keep = model.equations.excited(kin.omega, motion_features(kin.omega, kin.omega_dot, kin.acc_O), seed)
+    keep = model.equations.excited(omega, features, seed)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
         scale = _observe_scale(model)
@@ -197,7 +196,7 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
 
     omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
     the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
-    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (J); angular_momentum (nt, 3):
+    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V + the potential of gravity (J); angular_momentum (nt, 3):
     N components, kg m^2/s, about the system mass centre when a translation is free, else about A*
     (held fixed); linear_momentum (nt, 3): N components, kg m/s.
     """
@@ -219,5 +218,7 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     if len(system.trans):  # about the system mass centre G: H_G = H_A* - (r_G - r_A*) x p
         H = H - np.cross(m.first_moment(q)[0], P) / m.mass
     energy = m.kinetic_energy(q, q_dot, omega, V, I.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
+    g = np.asarray(model.motion.gravity, float)  # potential of gravity: -g . (m r_A* + R S)
+    energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, m.first_moment(q)[0])) @ g
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
             "angular_momentum": np.einsum("tij,tj->ti", R, H), "linear_momentum": np.einsum("tij,tj->ti", R, P)}
