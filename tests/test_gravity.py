@@ -22,7 +22,7 @@ L, RHO, EI = 10.0, 1.2, 1.4e5  # the spin-up beam, ten times stiffer
 
 def cantilever(gravity):
     beam = Beam(length=L, mass_per_length=RHO, area=4e-4, youngs_modulus=7e10, I2=2e-6, I3=2e-6,
-                torsion_constant=4e-6, shear_modulus=2.7e10)
+                torsion_constant=4e-6, shear_modulus=2.7e10, rotatory_inertia=False)  # Euler-Bernoulli, as the closed forms
     return Model.build(beam, ModalBasis(L, 3, 8, 1), PrescribedMotion((), tuple(gravity)))
 
 
