@@ -11,7 +11,7 @@ feature are formed once (`MotionEquations.build`); a time step then contracts th
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -99,7 +99,7 @@ class MotionEquations:
     """M q'' + (D0 + sum_k omega_k C_k) q' + (K0 + sum_m c_m K_m) q = sum_m c_m f_m, in some coordinates.
 
     mass: (n, n); damping0: (n, n); damping: (3, n, n); stiffness0: (n, n);
-    stiffness: (12, n, n); forcing: (12, n).
+    stiffness: (12 + k, n, n); forcing: (12 + k, n): the 12 motion features, then k more (beam loads).
     """
 
     mass: np.ndarray
@@ -139,10 +139,15 @@ class MotionEquations:
 
     def coefficients(self, omega: np.ndarray, features: np.ndarray):
         """(C, K, f) at nt instants: shapes (nt, n, n), (nt, n, n), (nt, n)."""
-        n, nt = self.size, len(omega)
+        n, nt, nf = self.size, len(omega), len(self.stiffness)
         C = self.damping0 + (omega @ self.damping.reshape(3, n * n)).reshape(nt, n, n)
-        K = self.stiffness0 + (features @ self.stiffness.reshape(FEATURES, n * n)).reshape(nt, n, n)
+        K = self.stiffness0 + (features @ self.stiffness.reshape(nf, n * n)).reshape(nt, n, n)
         return C, K, features @ self.forcing
+
+    def with_features(self, stiffness: np.ndarray, forcing: np.ndarray) -> "MotionEquations":
+        """The equations with more features (e.g. loads on the beam): stiffness (k, n, n), forcing (k, n) appended."""
+        return replace(self, stiffness=np.concatenate([self.stiffness, stiffness]),
+                       forcing=np.concatenate([self.forcing, forcing]))
 
     def excited(self, omega: np.ndarray, features: np.ndarray, initial: np.ndarray) -> np.ndarray:
         """Indices of the coordinates that can move, for motion samples omega (nt, 3), features (nt, 12).

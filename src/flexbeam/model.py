@@ -117,6 +117,10 @@ class Model:
         form = FORMULATIONS[formulation]
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
         full = MotionEquations.build(integrals)
+        loads = motion.loads if isinstance(motion, PrescribedMotion) else ()
+        if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
+            terms = [load.unit_terms(basis, form.foreshortening) for load in loads]
+            full = full.with_features(np.concatenate([k for k, _ in terms]), np.concatenate([f for _, f in terms]))
         constraints, nonlinear = boundary_constraints(basis, root, tip, natural_conditions, form.nonlinear_tip_u1)
         Z = null_space_basis(basis, constraints)
         if form.modes_as_basis:

@@ -139,21 +139,27 @@ class PrescribedMotion:
     """A chain of steps that gives the base frame A as a function of time, and uniform gravity.
 
     gravity: (3,) m/s^2, inertial components; by the equivalence principle it enters the beam's
-    equations as an acceleration -g of the base (`features`).
+    equations as an acceleration -g of the base (`features`). loads: on the beam (BeamLoad).
     """
 
     chain: tuple[ChainStep, ...]
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam, 3 features each after the 12 of the motion
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
-        return tuple(sorted({b for step in self.chain if step.law for b in step.law.breakpoints}))
+        laws = [step.law for step in self.chain if step.law] + [load.law for load in self.loads]
+        return tuple(sorted({b for law in laws for b in law.breakpoints}))
 
     def features(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(omega (nt, 3), the 12 motion features (nt, 12)) at the times t, with a_O - g for a_O."""
+        """(omega (nt, 3), features (nt, 12 + 3 per load)) at the times t: the 12 motion features with
+        a_O - g for a_O, then each beam load's A components."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
         kin = self.kinematics(t)
         apparent = kin.acc_O - np.einsum("tji,j->ti", kin.rotation, np.asarray(self.gravity, float))
-        return kin.omega, motion_features(kin.omega, kin.omega_dot, apparent)
+        features = [motion_features(kin.omega, kin.omega_dot, apparent)]
+        features += [load.components(t, kin.rotation) for load in self.loads]
+        return kin.omega, np.concatenate(features, axis=1)
 
     def kinematics(self, t: np.ndarray) -> BaseKinematics:
         """Compose the chain at the times t (s): docs/derivation.md eq. 1.1-1.2."""

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .beam import Beam
+from .beam_loads import BEAM_LOADS, BeamLoad
 from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
 from .damping import Damping
 from .formulations import FORMULATIONS
@@ -267,6 +268,25 @@ def _loads(r: _Reader, motion: dict, key: str, t_end: float | None) -> tuple[lis
     return loads, understood
 
 
+def _beam_loads(r: _Reader, raw: dict, t_end: float | None) -> tuple[list[BeamLoad], list[dict]]:
+    entries = raw.get("beam_loads", [])
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        r.problems.append("beam_loads must be an array of tables ([[beam_loads]])")
+        return [], []
+    loads, understood = [], []
+    for i, entry in enumerate(entries):
+        where = f"beam_loads[{i}]"
+        r.unknown(entry, ("kind", "axis", "frame", "law") + LAW_PARAMETERS.get(entry.get("law"), ()), where)
+        kind = r.choice(entry, "kind", where, BEAM_LOADS)
+        axis = r.choice(entry, "axis", where, (1, 2, 3))
+        frame = r.choice(entry, "frame", where, FRAMES, default="base")
+        law = _law(r, entry, where, t_end) if r.choice(entry, "law", where, LOAD_LAWS) is not None else None
+        if None not in (kind, axis, law):
+            loads.append(BeamLoad(kind, axis, frame, law))
+            understood.append({"kind": kind, "axis": axis, "frame": frame, "law": law.kind, **law.params})
+    return loads, understood
+
+
 def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase | None, dict]:
     where = "motion"
     r.unknown(motion, FREE_MOTION_KEYS, where)
@@ -305,7 +325,7 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
-    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output", "damping"), "scenario")
+    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output", "damping", "beam_loads"), "scenario")
     damping_t = r.table(raw, "damping", "damping", required=False)
     r.unknown(damping_t, ("mass_proportional", "stiffness_proportional", "modal_ratio"), "damping")
     damping = {k: r.number(damping_t, k, "damping", default=0.0, nonneg=True)
@@ -381,18 +401,22 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
             r.problems.append(f"simulation.{key} is only used with simulation.constraints = 'baumgarte'")
 
     kind = r.choice(motion_t, "kind", "motion", ("prescribed", "free"))
-    motion, motion_understood = None, {}
+    motion, motion_understood, loads_understood = None, {}, []
     if kind == "free":
         motion, motion_understood = _free_base(r, motion_t, t_end)
         if sim["method"] != "generalized_alpha":
             r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
+        if raw.get("beam_loads"):
+            r.problems.append("beam_loads with a free base are not available in this version (gravity is: motion.gravity); "
+                              "expected no [[beam_loads]]")
         if ends["tip"] in ("clamped", "pinned") or formulation == "nsd":
             r.problems.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
                               "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
     elif kind == "prescribed":
         steps, chain_understood = _chain(r, motion_t, t_end)
         gravity = r.vector(motion_t, "gravity", "motion", 3, default=[0.0, 0.0, 0.0]) or [0.0, 0.0, 0.0]
-        motion = PrescribedMotion(tuple(steps), tuple(gravity))
+        beam_loads, loads_understood = _beam_loads(r, raw, t_end)
+        motion = PrescribedMotion(tuple(steps), tuple(gravity), tuple(beam_loads))
         motion_understood = {"kind": kind, "chain": chain_understood, "gravity": gravity}
 
     if r.problems:
@@ -411,6 +435,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "model": {"formulation": formulation},
         "output": {"stations": [float(x) for x in stations]},
         "damping": damping,
+        "beam_loads": loads_understood if kind == "prescribed" else [],
     }
     model = Model.build(
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),

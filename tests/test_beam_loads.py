@@ -1,0 +1,75 @@
+"""Loads on the beam, run to rest with damping, against the static deflections of a cantilever (EI w'''' = q):
+
+tip force P: w(L) = P L^3 / (3 EI); tip moment T: w(L) = T L^2 / (2 EI), slope T L / EI;
+uniform load q: w(L) = q L^4 / (8 EI); and an inertial-frame force on a base turned by 90 degrees.
+"""
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import simulate
+
+L, EI = 10.0, 1.4e5  # the spin-up beam, ten times stiffer
+
+
+def at_rest(loads, turn=0.0):
+    raw, _ = load("spinup")
+    raw = copy.deepcopy(raw)
+    raw["beam"].update(I2=2e-6, I3=2e-6, torsion_constant=4e-6, rotatory_inertia=False)
+    raw["motion"] = {"kind": "prescribed", "chain": [{"rotate": 3, "law": "constant", "value": turn}]}
+    raw["beam_loads"] = loads
+    raw["damping"] = {"modal_ratio": 0.3}
+    raw["modes"]["lateral"] = 8
+    raw["simulation"].update(t_end=20.0, output_step=0.1)
+    sc = parse(raw)
+    r = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+    assert r.ok
+    return r.tip[-1]
+
+
+def test_tip_force():
+    tip = at_rest([{"kind": "tip_force", "axis": 2, "law": "constant", "value": -100.0}])
+    assert tip[1] == pytest.approx(-100.0 * L**3 / (3 * EI), rel=1e-3)
+
+
+def test_tip_torque():
+    tip = at_rest([{"kind": "tip_torque", "axis": 3, "law": "constant", "value": 200.0}])
+    assert tip[1] == pytest.approx(200.0 * L**2 / (2 * EI), rel=1e-3)
+
+
+def test_uniform_load():
+    tip = at_rest([{"kind": "distributed_force", "axis": 3, "law": "constant", "value": 10.0}])
+    assert tip[2] == pytest.approx(10.0 * L**4 / (8 * EI), rel=1e-3)
+
+
+def test_inertial_force_on_a_turned_base():
+    """A base turned by 90 degrees about a3: the inertial force along n1 acts along -a2."""
+    tip = at_rest([{"kind": "tip_force", "axis": 1, "frame": "inertial", "law": "constant", "value": 100.0}],
+                  turn=1.5707963267948966)
+    assert tip[1] == pytest.approx(-100.0 * L**3 / (3 * EI), rel=1e-3)
+
+
+def test_euler_buckling_of_a_compressed_cantilever():
+    """An axial tip force -P along a1: its stiffness -P P(L) softens the bending, whose first frequency
+    vanishes at Euler's load pi^2 EI / (4 L^2)."""
+    import numpy as np
+    from scipy.linalg import eigvals
+
+    from flexbeam import Beam, Law, ModalBasis, Model, PrescribedMotion
+    from flexbeam.beam_loads import BeamLoad
+
+    beam = Beam(length=L, mass_per_length=1.2, area=4e-4, youngs_modulus=7e10, I2=2e-6, I3=2e-6,
+                torsion_constant=4e-6, shear_modulus=2.7e10, rotatory_inertia=False)
+    P_cr = np.pi**2 * EI / (4 * L**2)
+
+    def w2(P):
+        force = BeamLoad("tip_force", 1, "base", Law("constant", {"value": -P}))
+        model = Model.build(beam, ModalBasis(L, 3, 8, 1), PrescribedMotion((), loads=(force,)))
+        _, K, _ = model.equations.coefficients(*model.motion.features(np.zeros(1)))
+        return np.sort(eigvals(K[0], model.equations.mass).real)[0]
+
+    w2_0 = w2(0.0)
+    assert abs(w2(0.999 * P_cr)) < 0.01 * w2_0 and w2(1.01 * P_cr) < 0.0
