@@ -144,6 +144,11 @@ class MotionEquations:
         K = self.stiffness0 + (features @ self.stiffness.reshape(nf, n * n)).reshape(nt, n, n)
         return C, K, features @ self.forcing
 
+    def __add__(self, other: "MotionEquations") -> "MotionEquations":
+        """The equations of two parts of one system in the same coordinates (e.g. beam and tip body)."""
+        return MotionEquations(*(getattr(self, f) + getattr(other, f) for f in
+                                 ("mass", "damping0", "damping", "stiffness0", "stiffness", "forcing")))
+
     def with_features(self, stiffness: np.ndarray, forcing: np.ndarray) -> "MotionEquations":
         """The equations with more features (e.g. loads on the beam): stiffness (k, n, n), forcing (k, n) appended."""
         return replace(self, stiffness=np.concatenate([self.stiffness, stiffness]),

@@ -52,30 +52,32 @@ class ModalIntegrals:
     section_rotation_2nd: bool = True
 
 
-def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray):
+def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray, offset=None):
     """Linear and local quadratic kinematic operators at the points x.
 
-    Returns (R1, Theta, R2_local) with R1: (3, nx, nu); Theta: (3, nx, nu);
-    R2_local: (3, nx, nu, nu), the quadratic part of r_P without the foreshortening integral,
-    which is non-local and added in `build_integrals` (eq. 4.3).
+    offset: (c1, c2, c3), the point's position from the elastic axis in the section frame b (m);
+    default (0, e2, e3), the centroid. Returns (R1, Theta, R2_local) with R1: (3, nx, nu);
+    Theta: (3, nx, nu); R2_local: (3, nx, nu, nu), the quadratic part of r_P without the
+    foreshortening integral, which is non-local and added in `build_integrals` (eq. 4.3).
     """
-    e2, e3 = beam.eccentricity
+    c1, c2, c3 = (0.0, *beam.eccentricity) if offset is None else offset
     s = basis.field("s", x)
     u2, u3 = basis.field("u2", x), basis.field("u3", x)
     d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
     th = basis.field("theta1", x)
     theta = np.stack([th, -d3, d2])  # eq. 2.3
-    R1 = np.stack([s - e2 * theta[2] + e3 * theta[1], u2 - e3 * theta[0], u3 + e2 * theta[0]])  # eq. 2.6
+    t1, t2, t3 = theta
+    # eq. 2.6 (theta x c added to the elastic axis)
+    R1 = np.stack([s + c3 * t2 - c2 * t3, u2 + c1 * t3 - c3 * t1, u3 + c2 * t1 - c1 * t2])
 
     def sym(a, b):
         outer = np.einsum("xi,xj->xij", a, b)
         return outer + outer.transpose(0, 2, 1)
 
-    t1, t2, t3 = theta
-    # eq. 2.7: second-order parts of e2 b2 + e3 b3 (R2 such that r2 = 1/2 q^T R2 q)
-    R2_1 = e2 * sym(t1, t2) + e3 * sym(t1, t3)
-    R2_2 = -e2 * (sym(t1, t1) + sym(t3, t3)) / 2.0 + e3 * sym(t2, t3)
-    R2_3 = -e3 * (sym(t1, t1) + sym(t2, t2)) / 2.0
+    # eq. 2.7: second-order part of C c (R2 such that r2 = 1/2 q^T R2 q)
+    R2_1 = c2 * sym(t1, t2) + c3 * sym(t1, t3) - c1 * (sym(t2, t2) + sym(t3, t3)) / 2.0
+    R2_2 = -c2 * (sym(t1, t1) + sym(t3, t3)) / 2.0 + c3 * sym(t2, t3)
+    R2_3 = -c3 * (sym(t1, t1) + sym(t2, t2)) / 2.0
     return R1, theta, np.stack([R2_1, R2_2, R2_3])
 
 

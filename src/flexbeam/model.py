@@ -17,11 +17,12 @@ from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
+from .tip_body import TipBody
 
 CONSTRAINT_METHODS = ("elimination", "baumgarte")
 
 
-def own_modes(basis: ModalBasis, Z: np.ndarray, integrals: ModalIntegrals) -> np.ndarray:
+def own_modes(basis: ModalBasis, Z: np.ndarray, M: np.ndarray, K: np.ndarray) -> np.ndarray:
     """The beam's own modes (IGC's basis), as combinations of the columns of Z (nz, k).
 
     Family by family (each column of Z belongs to one), the lowest natural modes of the non-rotating
@@ -33,7 +34,7 @@ def own_modes(basis: ModalBasis, Z: np.ndarray, integrals: ModalIntegrals) -> np
     for name, sl in basis.slices.items():
         cols = np.flatnonzero(np.abs(Z[sl]).max(axis=0) > 0)
         Zf = Z[:, cols]
-        _, phi = eigh(Zf.T @ integrals.stiffness @ Zf, Zf.T @ integrals.mass @ Zf)
+        _, phi = eigh(Zf.T @ K @ Zf, Zf.T @ M @ Zf)
         block = np.zeros((Z.shape[1], counts[name]))
         block[cols] = phi[:, : counts[name]]
         blocks.append(block)
@@ -74,6 +75,7 @@ class Model:
     formulation: aigc | igc | nsd | linear (flexbeam.formulations);
     nonlinear_constraints: constraints nonlinear in q (u1(L) = 0 of a tip held to the base, AIGC), in q;
     strain: the NSD formulation's nonlinear axial strain energy, in q; else None;
+    mass: the modal mass matrix in q (beam and tip body);
     constraint_method, baumgarte: how the constraints are solved (linear ones are eliminated whenever
         there are nonlinear terms; the nonlinear constraints then by "elimination" = index-3
         generalized-alpha, satisfied to the Newton tolerance, or by Baumgarte (alpha, beta), 1/s).
@@ -98,6 +100,7 @@ class Model:
     constraint_method: str = "elimination"
     baumgarte: tuple[float, float] = (10.0, 10.0)
     tip_held: bool = False
+    mass: np.ndarray | None = None
 
     @classmethod
     def build(
@@ -113,10 +116,13 @@ class Model:
         baumgarte_beta: float = 10.0,
         formulation: str = "aigc",
         damping: Damping | None = None,
+        tip_body: TipBody | None = None,
     ) -> "Model":
         form = FORMULATIONS[formulation]
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
         full = MotionEquations.build(integrals)
+        if tip_body is not None:  # the body's equations, linear in its (point) integrals, add to the beam's
+            full = full + MotionEquations.build(tip_body.integrals(basis, beam, form.foreshortening, form.second_order))
         loads = motion.loads if isinstance(motion, PrescribedMotion) else ()
         if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
             terms = [load.unit_terms(basis, form.foreshortening) for load in loads]
@@ -124,16 +130,16 @@ class Model:
         constraints, nonlinear = boundary_constraints(basis, root, tip, natural_conditions, form.nonlinear_tip_u1)
         Z = null_space_basis(basis, constraints)
         if form.modes_as_basis:
-            Z = Z @ own_modes(basis, Z, integrals)
+            Z = Z @ own_modes(basis, Z, full.mass, integrals.stiffness)
         if damping is not None and not damping.off:
-            full = replace(full, damping0=damping.matrix(integrals.mass, integrals.stiffness, Z))
+            full = replace(full, damping0=damping.matrix(full.mass, integrals.stiffness, Z))
         nonlinear_terms = nonlinear is not None or form.nonlinear_strain
         if constraint_method == "elimination" or nonlinear_terms:  # nonlinear terms: linear constraints eliminated
             eqs, transform = eliminate(full, Z)
         else:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
         Zr = Z if nonlinear is None else Z @ null_space(nonlinear.c @ Z)  # at rest, u1(L) = 0 is s(L) = 0
-        w2 = eigh(Zr.T @ integrals.stiffness @ Zr, Zr.T @ integrals.mass @ Zr, eigvals_only=True)
+        w2 = eigh(Zr.T @ integrals.stiffness @ Zr, Zr.T @ full.mass @ Zr, eigvals_only=True)
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
         momenta = None
         if isinstance(motion, FreeBase):
@@ -142,7 +148,7 @@ class Model:
         strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
         return cls(beam, basis, motion, constraints, integrals, eqs, transform,
                    Station.at(basis, beam.length, form.foreshortening), frequencies, momenta, formulation, nonlinear,
-                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free")
+                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free", full.mass)
 
     def base_momenta(self) -> Momenta:
         """The momentum tensors of the base equations in the integration coordinates eta (free base only):
@@ -178,7 +184,7 @@ class Model:
         Z = null_space_basis(self.basis, self.constraints)
         if len(amplitudes) > Z.shape[1]:
             raise ValueError(f"{len(amplitudes)} mode amplitudes given, the model has {Z.shape[1]} modes")
-        _, phi = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.integrals.mass @ Z)
+        _, phi = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.mass @ Z)
         shapes = Z @ phi[:, : len(amplitudes)]
         tip = np.stack([self.tip.S, self.tip.U2, self.tip.U3, self.tip.T]) @ shapes
         largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]

@@ -24,6 +24,7 @@ from .integrators import METHODS, Settings
 from .model import CONSTRAINT_METHODS, Model
 from .modes import ModalBasis
 from .motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
+from .tip_body import TipBody
 
 
 
@@ -325,7 +326,17 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
-    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output", "damping", "beam_loads"), "scenario")
+    r.unknown(raw, ("beam", "modes", "ends", "motion", "simulation", "model", "output", "damping", "beam_loads",
+                    "tip_body"), "scenario")
+    tip_t = r.table(raw, "tip_body", "tip_body", required=False)
+    r.unknown(tip_t, ("mass", "offset", "inertia"), "tip_body")
+    tip_body = None
+    if tip_t:
+        tip_body = {"mass": r.number(tip_t, "mass", "tip_body", nonneg=True),
+                    "offset": r.vector(tip_t, "offset", "tip_body", 3, default=[0.0, 0.0, 0.0]),
+                    "inertia": r.vector(tip_t, "inertia", "tip_body", 3, default=[0.0, 0.0, 0.0])}
+        if tip_body["inertia"] and any(v < 0 for v in tip_body["inertia"]):
+            r.problems.append(f"tip_body.inertia must be >= 0 (principal moments, kg m^2), got {tip_body['inertia']}")
     damping_t = r.table(raw, "damping", "damping", required=False)
     r.unknown(damping_t, ("mass_proportional", "stiffness_proportional", "modal_ratio"), "damping")
     damping = {k: r.number(damping_t, k, "damping", default=0.0, nonneg=True)
@@ -366,6 +377,11 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "natural_conditions": r.choice(ends_t, "natural_conditions", "ends", NATURAL_CONDITIONS, default="natural"),
     }
     ends["tip"] = r.choice(ends_t, "tip", "ends", TIP_CONDITIONS)
+    if tip_body is not None and ends["tip"] != "free":
+        r.problems.append(f"tip_body needs ends.tip = 'free' (the body is the tip), got {ends['tip']!r}")
+    if tip_body is not None and ends["natural_conditions"] == "constrained":
+        r.problems.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
+                          "force conditions non-zero, which the constrained conditions would impose as zero")
     if ends["tip"] in ("clamped", "pinned") and modes["axial"] < 1:
         r.problems.append(f"ends.tip = {ends['tip']!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")
     stations = output_t.get("stations", [])
@@ -406,6 +422,8 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         motion, motion_understood = _free_base(r, motion_t, t_end)
         if sim["method"] != "generalized_alpha":
             r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
+        if tip_body is not None:
+            r.problems.append("tip_body with a free base is not available in this version; expected no [tip_body]")
         if raw.get("beam_loads"):
             r.problems.append("beam_loads with a free base are not available in this version (gravity is: motion.gravity); "
                               "expected no [[beam_loads]]")
@@ -436,6 +454,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "output": {"stations": [float(x) for x in stations]},
         "damping": damping,
         "beam_loads": loads_understood if kind == "prescribed" else [],
+        "tip_body": tip_body,
     }
     model = Model.build(
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
@@ -449,6 +468,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         baumgarte_beta=sim["baumgarte_beta"],
         formulation=formulation,
         damping=Damping(**damping),
+        tip_body=None if tip_body is None else TipBody(tip_body["mass"], tuple(tip_body["offset"]), tuple(tip_body["inertia"])),
     )
     if isinstance(motion, FreeBase):
         independent = model.basis.size - len(model.constraints.names)
