@@ -44,17 +44,20 @@ def best_of(repeats, fn):
     return min(times), result
 
 
-def outputs(result) -> dict:
-    """The compared outputs: tip u1, u2, u3, theta1 and, for a free base, omega1..3."""
+def outputs(result, model=None) -> dict:
+    """The compared outputs: tip u1, u2, u3, theta1, the midspan's for a held tip and, for a free base, omega1..3."""
     out = {name: result.tip[:, i] for i, name in enumerate(("u1", "u2", "u3", "theta1"))}
+    if model is not None and model.tip_held:
+        mid = model.observed_deformation(result.q)[:, 4:]
+        out.update({f"mid_{name}": mid[:, i] for i, name in enumerate(("u1", "u2", "u3", "theta1"))})
     if result.base is not None:
         out.update({f"omega{k + 1}": result.base["omega"][:, k] for k in range(3)})
     return out
 
 
-def deviation(result, reference):
-    """Max |result - reference| over the history, in % of the reference's peak, per output."""
-    got, ref = outputs(result), outputs(reference)
+def deviation(result, reference, model=None, reference_model=None):
+    """Max |result - reference| over the history, in % of the reference's peak, per output (models: for the midspan)."""
+    got, ref = outputs(result, model), outputs(reference, reference_model or model)
     parts = []
     for name, r in ref.items():
         peak = np.abs(r).max()
@@ -115,25 +118,28 @@ def main():
         build_time, sc = best_of(3, lambda: parse(raw, label))
         run = lambda settings, method="generalized_alpha": simulate(sc.model, sc.t_end, sc.output_step, method, settings)  # noqa: E731
         wall, default = best_of(args.repeats, lambda: run(sc.settings))
-        tight_settings = replace(sc.settings, rtol=sc.settings.rtol / 100)
+        fixed = sc.settings.step is not None  # a fixed step: refine and coarsen the step instead of rtol
+        tight_settings = replace(sc.settings, step=sc.settings.step / 4) if fixed else replace(sc.settings, rtol=sc.settings.rtol / 100)
         tight_wall, tight = best_of(1, lambda: run(tight_settings))
-        loose_settings = replace(sc.settings, rtol=sc.settings.rtol * 2)
+        loose_settings = replace(sc.settings, step=sc.settings.step * 2) if fixed else replace(sc.settings, rtol=sc.settings.rtol * 2)
         loose_wall, loose = best_of(args.repeats, lambda: run(loose_settings))
         doubled = dict(raw, modes={k: 2 * v for k, v in sc.understood["modes"].items()})
         fine_modes = parse(doubled, label)
         modes_ref = simulate(fine_modes.model, sc.t_end, sc.output_step, "generalized_alpha", tight_settings)
         free = sc.understood["motion"]["kind"] == "free"
-        radau_wall, radau = best_of(1, lambda: radau_free(sc) if free else run(sc.settings, "Radau"))
+        nonlinear = sc.model.nonlinear_constraints is not None or sc.model.strain is not None
+        radau_wall, radau = (0.0, None) if nonlinear else best_of(1, lambda: radau_free(sc) if free else run(sc.settings, "Radau"))
         print(f"\n{name} ({sc.t_end:g} s simulated, {default.stats['integrated_coordinates']} coordinates integrated "
               f"of {default.stats['coordinates']}), model build {build_time * 1e3:.1f} ms")
         print(f"  default  rtol={sc.settings.rtol:g}: {wall * 1e3:8.2f} ms, {default.stats['steps']} steps, "
               f"{default.stats['rhs_evaluations']} rhs evaluations, step {default.stats['step']:.4g} s, {default.status}")
-        print(f"  tight    rtol={tight_settings.rtol:g}: {tight_wall * 1e3:8.2f} ms, {tight.stats['steps']} steps, "
+        label_of = lambda st: f"step={st.step:g}" if fixed else f"rtol={st.rtol:g}"  # noqa: E731
+        print(f"  tight    {label_of(tight_settings)}: {tight_wall * 1e3:8.2f} ms, {tight.stats['steps']} steps, "
               f"{tight.stats['rhs_evaluations']} rhs evaluations")
-        print(f"  default vs tight: {deviation(default, tight)}")
-        print(f"  loose    rtol={loose_settings.rtol:g}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
-              f"vs tight: {deviation(loose, tight)}")
-        print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref)}")
+        print(f"  default vs tight: {deviation(default, tight, sc.model)}")
+        print(f"  loose    {label_of(loose_settings)}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
+              f"vs tight: {deviation(loose, tight, sc.model)}")
+        print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref, sc.model, fine_modes.model)}")
         if radau is not None:
             print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
                   f"evaluations; vs tight: {deviation(radau, tight)}")
