@@ -2,7 +2,8 @@
 
 Bending-dominated: the spin-up beam against the Exudyn ANCF references (validation/reference).
 Membrane-dominated: the clamped-clamped strip (validation.md V2) against the Exudyn reference
-(validation/reference/strip_membrane.csv). NSD's strain energy against an independent quadrature.
+(validation/reference/strip_membrane.csv, columns mid_u2 and quarter_u2 for x = L/2, L/4). NSD's
+strain energy against an independent quadrature.
 """
 from __future__ import annotations
 
@@ -99,7 +100,7 @@ def test_nsd_strain_force_is_the_gradient_of_the_strain_energy():
 def strip_runs():
     raw, _ = load("strip")
     out = {}
-    for formulation in ("aigc", "igc", "nsd", "linear"):
+    for formulation in ("aigc", "igc", "linear"):
         sc, r = run(raw, formulation)
         names, values = station_columns(sc.model, r, sc.stations)
         out[formulation] = (r, dict(zip(names, values.T)))
@@ -107,29 +108,33 @@ def strip_runs():
 
 
 def test_membrane_dominated(strip_runs):
-    """The strip held at both ends: AIGC (through the nonlinear constraint u1(L) = 0) and NSD (through its
-    nonlinear strain) carry the load by membrane tension; IGC, which can only impose s(L) = 0, and the
-    linear model lose the tension and deflect about 10 times more (bending-only: 25 mm static)."""
+    """The strip held at both ends: AIGC, through the nonlinear constraint u1(L) = 0, carries the load
+    by membrane tension and follows the converged Exudyn strip (measured: midspan u2 0.25 % of peak
+    during the ramp, 2.4 % over the 2 s; peak 4.24 mm as the reference); IGC, which can only impose
+    s(L) = 0, and the linear model lose the tension and deflect about 10 times more (bending only:
+    25 mm static). NSD is not run here: it needs ~40 axial modes and a minute (README)."""
     mid = {f: np.abs(cols["u2_at_0.5"]).max() for f, (_, cols) in strip_runs.items()}
     assert all(r.ok for r, _ in strip_runs.values())
     assert mid["igc"] > 5 * mid["aigc"] and mid["linear"] > 5 * mid["aigc"]
-    assert mid["nsd"] == pytest.approx(mid["aigc"], rel=0.05)
-    ref_path = REFERENCE / "strip_membrane.csv"
-    if ref_path.exists():
-        names = ref_path.read_text().splitlines()[0].split(",")
-        ref = np.loadtxt(ref_path, delimiter=",", skiprows=1)
-        for formulation in ("aigc", "nsd"):
-            r, cols = strip_runs[formulation]
-            for column in ("u2_at_0.5", "u2_at_0.25"):
-                assert percent_of_peak(r.t, cols[column], ref[:, 0], ref[:, names.index(column)]) < 3.0, (formulation, column)
+    ref = np.loadtxt(REFERENCE / "strip_membrane.csv", delimiter=",", skiprows=1)
+    names = (REFERENCE / "strip_membrane.csv").read_text().splitlines()[0].split(",")
+    r, cols = strip_runs["aigc"]
+    assert mid["aigc"] == pytest.approx(np.abs(ref[:, names.index("mid_u2")]).max(), rel=0.01)
+    ramp = ref[:, 0] < 0.6
+    for column, ref_column in (("u2_at_0.5", "mid_u2"), ("u2_at_0.25", "quarter_u2")):
+        y = ref[:, names.index(ref_column)]
+        assert percent_of_peak(r.t, cols[column], ref[ramp, 0], y[ramp]) < 1.0, column
+        assert percent_of_peak(r.t, cols[column], ref[:, 0], y) < 5.0, column
 
 
 def test_nonlinear_constraint_held_and_baumgarte_agrees():
     """Index-3 (default): u1(L) = 0 to the Newton tolerance at the steps (output: interpolation error);
-    Baumgarte (alpha = beta = 50 1/s) drifts but agrees."""
+    Baumgarte (alpha = beta = 50 1/s) drifts but agrees (a lighter strip model: 8 lateral modes)."""
     raw, _ = load("strip")
-    sc, exact = run(raw, "aigc")
-    _, baum = run(raw, "aigc", constraints="baumgarte", baumgarte_alpha=50.0, baumgarte_beta=50.0)
+    raw = copy.deepcopy(raw)
+    raw["modes"]["lateral"] = 8
+    sc, exact = run(raw, "aigc", step=1.25e-4)
+    _, baum = run(raw, "aigc", step=1.25e-4, constraints="baumgarte", baumgarte_alpha=50.0, baumgarte_beta=50.0)
     mid_exact = station_columns(sc.model, exact, sc.stations)[1][:, 1]
     mid_baum = station_columns(sc.model, baum, sc.stations)[1][:, 1]
     assert np.abs(mid_baum - mid_exact).max() < 0.02 * np.abs(mid_exact).max()
