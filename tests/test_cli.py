@@ -164,3 +164,28 @@ def test_free_base_run_that_fails_midway_keeps_its_rows(tmp_path):
     rows = list(csv.reader((out / "results.csv").open()))
     assert 10 < len(rows) < 402
     assert info["diagnostics"]["max_tip_displacement_over_length"] > 0.1
+
+
+def test_stations_add_their_columns(tmp_path):
+    text = builtin_text("spinup") + "\n[output]\nstations = [5, 2.5]\n"
+    out = tmp_path / "o"
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    header = next(csv.reader((out / "results.csv").open()))
+    for x in ("5", "2.5"):
+        assert [f"{c}_at_{x}" for c in ("u1", "u2", "u3", "theta1")] == header[header.index(f"u1_at_{x}"):][:4]
+
+
+def test_compare_writes_one_run_per_formulation(tmp_path):
+    out = tmp_path / "cmp"
+    ref = Path(__file__).resolve().parents[1] / "validation" / "reference" / "spinup_os4.csv"
+    p = flexbeam("compare", "spinup", "--formulations", "aigc,linear", "--out", str(out), "--reference", str(ref))
+    assert p.returncode == 0, p.stderr
+    for f in ("aigc", "linear"):
+        assert (out / f / "results.csv").exists() and (out / f / "run.json").exists()
+    assert (out / "compare.png").stat().st_size > 1000
+    rows = {r["formulation"]: r for r in csv.DictReader((out / "compare.csv").open())}
+    assert rows["aigc"]["status"] == "completed" and float(rows["aigc"]["deviation_pct_tip_u2"]) < 0.5
+    assert rows["linear"]["status"].startswith("stopped")  # diverges: no geometric stiffening
+    bad = flexbeam("compare", "spinup", "--formulations", "aigc,fem", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and "unknown ['fem']" in bad.stderr and not (tmp_path / "x").exists()
