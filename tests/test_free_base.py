@@ -248,3 +248,33 @@ def test_heavy_base_follows_the_prescribed_spinup():
     np.testing.assert_allclose(r.base["omega"][:, 2], omega_prescribed, atol=1e-4 * Os)
     assert percent_of_peak(r.tip[:, 1], prescribed.tip[:, 1]) < 0.5
     assert percent_of_peak(r.tip[:, 0], prescribed.tip[:, 0]) < 0.5
+
+
+def test_beam_tip_force_on_a_free_base():
+    """A tip force on the beam of a free base (all six free, spinning): Newton's laws for the whole
+    system, independent of the deformation: the mass centre accelerates as F / m, and the angular
+    momentum about it changes by int (r_tip - r_G) x F dt."""
+    raw = satellite(**{**SPINNING, "torques": []})
+    raw["beam_loads"] = [{"kind": "tip_force", "axis": 2, "frame": "inertial", "law": "pulse", "value": 1e-3,
+                          "start": 1.0, "end": 4.0}]
+    raw["simulation"].update(t_end=8.0, step=0.005, output_step=0.005)
+    sc = parse(raw)
+    r = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+    assert r.ok
+    m = sc.model.momenta
+    R = r.base["attitude"]
+    offset = np.einsum("tij,tj->ti", R, m.first_moment(r.q)[0]) / m.mass
+    G = r.base["position"] + offset
+    t = r.t
+    vG0 = r.base["linear_momentum"][0] / m.mass
+    pulse = np.clip(t - 1.0, 0.0, 3.0)
+    expected_y = G[0, 1] + vG0[1] * t + 1e-3 / m.mass * np.where(t < 4.0, pulse**2 / 2, 4.5 + 3.0 * (t - 4.0))
+    np.testing.assert_allclose(G[:, 1], expected_y, atol=1e-6 * np.abs(G).max())
+    # the tip's position: A* + R (root + (L + u1, u2, u3) at the tip)
+    tip = r.base["position"] + np.einsum("tij,tj->ti", R, np.array([0.5, 0.2, -0.1]) + np.array([20.0, 0.0, 0.0]) + r.tip[:, :3])
+    on = (t >= 1.0) & (t <= 4.0)
+    moment = np.cross(tip[on] - G[on], [0.0, 1e-3, 0.0])
+    H = r.base["angular_momentum"]
+    impulse = np.trapezoid(moment, t[on], axis=0)
+    after = t >= 4.0
+    np.testing.assert_allclose(H[after], np.broadcast_to(H[0] + impulse, H[after].shape), atol=2e-3 * np.abs(impulse).max())

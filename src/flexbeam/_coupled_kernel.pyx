@@ -55,23 +55,39 @@ cdef class Kernel:
     cdef const double[:, ::1] M, D0, K0, Fs, S1, h1, I0
     cdef const double[:, :, ::1] Cs, Ks, S2, h2, I1
     cdef const double[:, :, :, ::1] I2
-    cdef const double[::1] S0, rho, gravity
+    cdef const double[::1] S0, rho, gravity, bl_total
+    cdef const double[:, ::1] bl_arm0
+    cdef const double[:, :, ::1] bl_armB
+    cdef const long[::1] bl_axis, bl_inertial, bl_torque
+    cdef int nl
+    cdef double[:, ::1] phi_l
     cdef const long[::1] rot, trans
     cdef double[:, ::1] G, C, Tj, dS, Hc, A, It, Jfd
     cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
 
-    def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity):
-        """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components."""
+    def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
+                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB):
+        """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
+
+        Loads on the beam (nl of them; Ks, Fs carry 3 features each after the 12 of the motion):
+        bl_axis (0..2), bl_inertial (frame flag), bl_torque (1: a torque), bl_total (the force's
+        resultant per unit value: 1 for a tip force, L for a uniform one), bl_arm0 (nl, 3) and bl_armB
+        (nl, 3, n): the resultant's moment arm about A*, int of (rho_O + r_C(x)) = arm0 + armB q.
+        """
         self.M, self.D0, self.Cs, self.K0, self.Ks, self.Fs = M, D0, Cs, K0, Ks, Fs
         self.mass, self.S0, self.S1, self.S2, self.I0, self.I1, self.I2, self.h1, self.h2 = mass, S0, S1, S2, I0, I1, I2, h1, h2
         self.rho, self.rot, self.trans, self.gravity = rho, rot, trans, gravity
+        self.bl_axis, self.bl_inertial, self.bl_torque, self.bl_total = bl_axis, bl_inertial, bl_torque, bl_total
+        self.bl_arm0, self.bl_armB = bl_arm0, bl_armB
+        self.nl = bl_axis.shape[0]
+        self.phi_l = np.zeros((max(self.nl, 1), 3))
         self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
         n, N = self.n, self.N
-        self.G, self.C, self.Tj = np.zeros((12, n)), np.zeros((n, n)), np.zeros((n, 9))
+        self.G, self.C, self.Tj = np.zeros((Ks.shape[0], n)), np.zeros((n, n)), np.zeros((n, 9))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
         self.A, self.It, self.Jfd = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
         self.rhs, self.eta, self.etad = np.zeros(N), np.zeros(n), np.zeros(n)
@@ -110,7 +126,10 @@ cdef class Kernel:
         cdef double gtr[3]
         cdef double feat[12]
         cdef double gA[3]
+        cdef double fl[3]
+        cdef double ml[3]
         cdef double x, y, tr
+        cdef int l, nf = self.Ks.shape[0]
         for a in range(3):
             w[a] = 0.0; wd[a] = 0.0; acc[a] = 0.0
         for i in range(nr):
@@ -128,8 +147,27 @@ cdef class Kernel:
         for a in range(3):
             F[a] = load[3 + a] + R[a, 0] * load[0] + R[a, 1] * load[1] + R[a, 2] * load[2]
             tq[a] = load[6 + a] + R[0, a] * load[9] + R[1, a] * load[10] + R[2, a] * load[11]
+        # loads on the beam: their A components phi_l, resultant force (to F) and moment about A* (to tq)
+        for l in range(self.nl):
+            k = self.bl_axis[l]
+            for a in range(3):
+                self.phi_l[l, a] = load[12 + l] * (R[k, a] if self.bl_inertial[l] else (1.0 if a == k else 0.0))
+            if self.bl_torque[l]:
+                for a in range(3):
+                    tq[a] += self.phi_l[l, a]
+                continue
+            for a in range(3):
+                fl[a] = self.bl_total[l] * self.phi_l[l, a]
+                ml[a] = self.bl_arm0[l, a]
+                for j in range(n):
+                    ml[a] += self.bl_armB[l, a, j] * d[nb + j]
+            for a in range(3):
+                F[a] += R[a, 0] * fl[0] + R[a, 1] * fl[1] + R[a, 2] * fl[2]
+            cross(ml, &self.phi_l[l, 0], t1)
+            for a in range(3):
+                tq[a] += t1[a]
         # deformation rows
-        for m in range(12):
+        for m in range(nf):
             for i in range(n):
                 x = -self.Fs[m, i]
                 for j in range(n):
@@ -155,6 +193,9 @@ cdef class Kernel:
                 x = x + pairs[k] * self.G[3 + k, i]
             for c in range(3):
                 x = x + (cen[c] - gA[c]) * self.G[9 + c, i]
+            for l in range(self.nl):
+                for c in range(3):
+                    x = x + self.phi_l[l, c] * self.G[12 + 3 * l + c, i]
             r = nb + i
             self.rhs[r] = -x
             for j in range(nr):
@@ -249,9 +290,10 @@ cdef class Kernel:
             feat[3 + k] = pairs[k]
         for a in range(3):
             feat[9 + a] = t1[a] + t2[a] + cen[a] - gA[a]
-        for m in range(12):
-            if feat[m] != 0.0:
-                x = cd * feat[m]
+        for m in range(nf):
+            x = feat[m] if m < 12 else self.phi_l[(m - 12) // 3, (m - 12) % 3]
+            if x != 0.0:
+                x = cd * x
                 for i in range(n):
                     for j in range(n):
                         self.It[nb + i, nb + j] += x * self.Ks[m, i, j]

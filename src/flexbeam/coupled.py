@@ -36,6 +36,7 @@ class CoupledSystem:
     eqs: MotionEquations
     momenta: Momenta
     base: FreeBase
+    load_arms: tuple = ()  # per beam load: (resultant per unit value (1 or L), arm0 (3,) m, armB (3, n)): the arm about A*
 
     @property
     def rot(self) -> np.ndarray:
@@ -67,20 +68,30 @@ class CoupledSystem:
         c = np.ascontiguousarray
         arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)
         tensors = (m.S0, m.S1, m.S2, m.I0, m.I1, m.I2, m.h1, m.h2, self.base.root_position)
+        loads = self.base.beam_loads
+        n = self.eqs.size
+        total = [r for r, _, _ in self.load_arms]
+        arm0 = np.array([a for _, a, _ in self.load_arms]).reshape(len(loads), 3)
+        armB = np.array([b for _, _, b in self.load_arms]).reshape(len(loads), 3, n)
         return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
-                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float))
+                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float),
+                      c([load.axis - 1 for load in loads], dtype=np.int_), c([load.frame == "inertial" for load in loads], dtype=np.int_),
+                      c([load.kind == "tip_torque" for load in loads], dtype=np.int_), c(total, dtype=float), c(arm0), c(armB))
 
     def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
-        """The 12 load components at the times t, (nt, 12): force (base axes, inertial axes), torque (base, inertial).
+        """The load values at the times t, (nt, 12 + nl): force (base axes, inertial axes), torque (base, inertial),
+        then each beam load's law value.
 
         left: at a breakpoint of a load law (a pulse's ends), take the limit from the left.
         """
-        out = np.zeros((len(t), 12))
+        out = np.zeros((len(t), 12 + len(self.base.beam_loads)))
         jumps = np.isin(t, self.base.breakpoints)
         tt = np.where(jumps, np.nextafter(t, -np.inf), t) if left else t
         for load in self.base.loads:
             slot = (0 if load.kind == "force" else 6) + (0 if load.frame == "base" else 3) + load.axis - 1
             out[:, slot] += load.law.evaluate(tt)[0]
+        for l, load in enumerate(self.base.beam_loads):  # their values; the kernel turns them into components
+            out[:, 12 + l] = load.law.evaluate(tt)[0]
         return out
 
 
@@ -106,7 +117,8 @@ def excited_coordinates(eqs: MotionEquations, momenta: Momenta, base: FreeBase, 
             reach[:] = True  # a base turning about r carries the inertial directions normal to r around
         a_O = a_O + reach * rng.uniform(0.5, 1.5, 3)
     pairs = w[_PAIR_I] * w[_PAIR_J]
-    features = np.concatenate([wd, pairs, a_O])[None]
+    loads = np.ones(3 * len(base.beam_loads))  # a beam load may act along any base axis
+    features = np.concatenate([wd, pairs, a_O, loads])[None]
     driven = np.zeros(eqs.size, bool)
     rows = rot if len(rot) else np.zeros(0, int)
     if len(rot):

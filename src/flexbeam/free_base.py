@@ -93,6 +93,7 @@ class FreeBase:
     initial_mode_amplitudes: tuple[float, ...] = ()
     base_equations: str = "quadratic"
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    beam_loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam
 
     @property
     def rotation_axes(self) -> np.ndarray:
@@ -106,7 +107,7 @@ class FreeBase:
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
-        return tuple(sorted({b for load in self.loads for b in load.law.breakpoints}))
+        return tuple(sorted({b for load in self.loads + tuple(self.beam_loads) for b in load.law.breakpoints}))
 
     def problems(self) -> list[str]:
         """Every physical inconsistency of the base, one sentence each (empty when it is usable)."""

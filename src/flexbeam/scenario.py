@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 
@@ -420,13 +420,13 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
     motion, motion_understood, loads_understood = None, {}, []
     if kind == "free":
         motion, motion_understood = _free_base(r, motion_t, t_end)
+        beam_loads, loads_understood = _beam_loads(r, raw, t_end)
+        if motion is not None:
+            motion = replace(motion, beam_loads=tuple(beam_loads))
         if sim["method"] != "generalized_alpha":
             r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
         if tip_body is not None:
             r.problems.append("tip_body with a free base is not available in this version; expected no [tip_body]")
-        if raw.get("beam_loads"):
-            r.problems.append("beam_loads with a free base are not available in this version (gravity is: motion.gravity); "
-                              "expected no [[beam_loads]]")
         if ends["tip"] in ("clamped", "pinned") or formulation == "nsd":
             r.problems.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
                               "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
@@ -453,7 +453,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "model": {"formulation": formulation},
         "output": {"stations": [float(x) for x in stations]},
         "damping": damping,
-        "beam_loads": loads_understood if kind == "prescribed" else [],
+        "beam_loads": loads_understood,
         "tip_body": tip_body,
     }
     model = Model.build(

@@ -157,8 +157,11 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
     keep = excited_coordinates(model.equations, momenta, base, eta0)
     Z = model.transform[:, keep]
-    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base)
-    rigid = CoupledSystem(model.equations.select(keep[:0]), momenta.select(keep[:0]), base)
+    arms = load_arms(model)
+    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base,
+                           tuple((r, a0, aB[:, keep]) for r, a0, aB in arms))
+    rigid = CoupledSystem(model.equations.select(keep[:0]), momenta.select(keep[:0]), base,
+                          tuple((r, a0, aB[:, :0]) for r, a0, aB in arms))
     nb, nr = system.base_size, len(system.rot)
     v_base = np.concatenate([np.asarray(base.initial_angular_velocity, float)[system.rot],
                              np.asarray(base.initial_velocity, float)[system.trans]])
@@ -189,6 +192,29 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
     return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats, history)
+
+
+def load_arms(model: Model) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """Per beam load on a free base: (resultant per unit value, arm0, armB in eta) of its resultant's moment arm about A*.
+
+    A tip force acts at r_C(L), a uniform force's resultant L f at int r_C dx / L: to first degree
+    rho_O + (L, 0, 0) + (s, u2, u3)(L) and L rho_O + (L^2/2, 0, 0) + int (s, u2, u3) dx (the moment is
+    arm x phi with phi the unit load's A components times its value; a torque has none).
+    """
+    from .formulations import FORMULATIONS
+
+    L, rho_O = model.beam.length, np.asarray(model.motion.root_position, float)
+    out = []
+    for load in model.motion.beam_loads:
+        _, f = load.unit_terms(model.basis, FORMULATIONS[model.formulation].foreshortening)
+        armB = f @ model.transform
+        if load.kind == "tip_torque":
+            out.append((0.0, np.zeros(3), np.zeros_like(armB)))
+        elif load.kind == "tip_force":
+            out.append((1.0, rho_O + np.array([L, 0.0, 0.0]), armB))
+        else:
+            out.append((L, L * rho_O + np.array([L**2 / 2, 0.0, 0.0]), armB))
+    return out
 
 
 def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict:
