@@ -9,14 +9,15 @@ def load(f):
     return np.loadtxt(f, delimiter=',', skiprows=1) if f.endswith('.csv') else np.load(f)
 
 
-def summary(data, names=TIP_NAMES):
-    """max |.| of each column with its time and value, and the extremes."""
+def summary(data, names=TIP_NAMES, tdigits=2):
+    """max |.| of each column with its time and value, and the extremes (times with tdigits decimals)."""
     out = []
     for k, n in enumerate(names):
         col = data[:, k + 1]
         i = int(np.argmax(np.abs(col)))
         j, m = int(np.argmax(col)), int(np.argmin(col))
-        out.append('%s: max|.|=%.6e at t=%.2f (value %.6e); max %.6e at t=%.2f, min %.6e at t=%.2f'
+        fmt = '%s: max|.|=%.6e at t=%.Nf (value %.6e); max %.6e at t=%.Nf, min %.6e at t=%.Nf'.replace('N', str(tdigits))
+        out.append(fmt
                    % (n, abs(col[i]), data[i, 0], col[i], col[j], data[j, 0], col[m], data[m, 0]))
     return '\n'.join(out)
 

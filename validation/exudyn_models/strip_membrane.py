@@ -49,6 +49,7 @@ RHOA, EA, EI = DENS * AREA, E * AREA, E * INERTIA
 D, T_RAMP, T_END, DT_OUT = 0.8, 0.5, 2.0, 0.005
 A_MAX = 2 * np.pi * D / T_RAMP**2
 W_BENDING = RHOA * A_MAX * L**4 / (384.0 * EI)  # static clamped-clamped midspan deflection, bending only
+NEL_REF, H_REF = 192, 6.25e-6  # reference discretisation (see the convergence record above)
 NAMES = ['mid_u1', 'mid_u2', 'quarter_u1', 'quarter_u2']
 
 
@@ -56,7 +57,7 @@ def base_y(t):
     return smooth_ramp(t, D, T_RAMP)
 
 
-def run(nel=64, h=1e-4, rho=0.9, tEnd=T_END, absTol=5e-6, relTol=1e-8, reduced=False, verbose=False):
+def run(nel=NEL_REF, h=H_REF, rho=0.9, tEnd=T_END, absTol=5e-6, relTol=1e-8, reduced=False, verbose=False):
     assert nel % 4 == 0, 'nel must be a multiple of 4 (x = L/4 and L/2 are nodes)'
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -138,8 +139,8 @@ def write_csv(data, name):
 
 if __name__ == '__main__':
     ap = argparse.ArgumentParser()
-    ap.add_argument('--nel', type=int, default=64)
-    ap.add_argument('--h', type=float, default=1e-4)
+    ap.add_argument('--nel', type=int, default=NEL_REF)
+    ap.add_argument('--h', type=float, default=H_REF)
     ap.add_argument('--rho', type=float, default=0.9)
     ap.add_argument('--tend', type=float, default=T_END)
     ap.add_argument('--abstol', type=float, default=5e-6)
@@ -156,7 +157,7 @@ if __name__ == '__main__':
     data, wall, err_base, ok = run(a.nel, a.h, a.rho, a.tend, a.abstol, a.reltol, a.reduced, a.verbose)
     print('success', ok, 'wall %.1f s, nel %d, h %g, rho %g, abstol %g%s, base motion error %.2e'
           % (wall, a.nel, a.h, a.rho, a.abstol, ', reduced' if a.reduced else '', err_base))
-    print(summary(data, NAMES))
+    print(summary(data, NAMES, tdigits=3))
     print('static bending-only midspan deflection q L^4/(384 EI) = %.6e m (q = rho A a_max = %.6e N/m)'
           % (W_BENDING, RHOA * A_MAX))
     if a.out:
