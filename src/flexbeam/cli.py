@@ -67,7 +67,8 @@ def compare(scenario: str, formulations: str, out: Path | None, reference: Path 
     """Run SCENARIO under several formulations side by side.
 
     Writes DIR/<formulation>/results.csv and run.json for each, DIR/compare.csv (status, peaks and,
-    with --reference, the deviation in % of the reference's peak) and DIR/compare.png.
+    with --reference, the deviation in % of the reference's peak, of the tip's u2 and u1, or of the
+    first two stations' u2) and DIR/compare.png.
     A formulation that fails (stops early) is part of the comparison: the exit code is 0 when every
     run was made, 2 for a bad scenario or option.
     """

@@ -2,7 +2,7 @@
 
 Writes DIR/<formulation>/results.csv and run.json for each formulation, DIR/compare.csv (one row
 per formulation: status, peaks, and the deviation from an optional reference) and DIR/compare.png
-(the tip deflections, or the first station's, of every formulation, with the reference if given).
+(the tip deflections, or the first two stations' u2, of every formulation, with the reference if given).
 """
 from __future__ import annotations
 
@@ -36,12 +36,9 @@ def run_formulations(raw: dict, label: str, formulations, out: Path, version: st
 
 
 def _plotted(names) -> list[str]:
-    """The columns to plot: the first station's u1, u2 when there are stations, else the tip's."""
+    """The columns to plot: u2 of the first two stations when there are stations, else the tip's u2 and u1."""
     station = [n for n in names if n.startswith("u2_at_")]
-    if station:
-        x = station[0][len("u2_at_"):]
-        return [f"u2_at_{x}", f"u1_at_{x}"]
-    return ["tip_u2", "tip_u1"]
+    return station[:2] if station else ["tip_u2", "tip_u1"]
 
 
 def deviation(summary: dict, reference: dict, column: str) -> float | None:
