@@ -2,7 +2,7 @@
 
 Bending-dominated: the spin-up beam against the Exudyn ANCF references (validation/reference).
 Membrane-dominated: the clamped-clamped strip (validation.md V2) against the Exudyn reference
-(validation/reference/strip_membrane.csv, columns mid_u2 and quarter_u2 for x = L/2, L/4). NSD's
+(validation/reference/strip_membrane.csv, in flexbeam's station columns u2_at_0.5, u2_at_0.25). NSD's
 strain energy against an independent quadrature.
 """
 from __future__ import annotations
@@ -119,10 +119,10 @@ def test_membrane_dominated(strip_runs):
     ref = np.loadtxt(REFERENCE / "strip_membrane.csv", delimiter=",", skiprows=1)
     names = (REFERENCE / "strip_membrane.csv").read_text().splitlines()[0].split(",")
     r, cols = strip_runs["aigc"]
-    assert mid["aigc"] == pytest.approx(np.abs(ref[:, names.index("mid_u2")]).max(), rel=0.01)
+    assert mid["aigc"] == pytest.approx(np.abs(ref[:, names.index("u2_at_0.5")]).max(), rel=0.01)
     ramp = ref[:, 0] < 0.6
-    for column, ref_column in (("u2_at_0.5", "mid_u2"), ("u2_at_0.25", "quarter_u2")):
-        y = ref[:, names.index(ref_column)]
+    for column in ("u2_at_0.5", "u2_at_0.25"):
+        y = ref[:, names.index(column)]
         assert percent_of_peak(r.t, cols[column], ref[ramp, 0], y[ramp]) < 1.0, column
         assert percent_of_peak(r.t, cols[column], ref[:, 0], y) < 5.0, column
 

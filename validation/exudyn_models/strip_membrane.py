@@ -21,12 +21,49 @@ Usage (from /work/main):
   options: --nel elements (multiple of 4), --h step s, --rho spectral radius, --tend s,
            --abstol, --reltol, --reduced (reduced-order axial integration), --npy file
   python validation/exudyn_models/strip_membrane.py --compare a.npy b.npy ... ref.npy   # % of peak
-CSV: header t,mid_u1,mid_u2,quarter_u1,quarter_u2 at t = 0, 0.005, ..., 2 s (401 rows), %.9e.
+CSV: header t,u1_at_0.5,u2_at_0.5,u1_at_0.25,u2_at_0.25 at t = 0, 0.005, ..., 2 s (401 rows), %.9e
+(flexbeam's station column names, so that `flexbeam compare strip --reference` reads it; below,
+mid_* = *_at_0.5 and quarter_* = *_at_0.25).
 mid_* and quarter_*: components along a1 (along the strip) and a2 of the displacement of the beam
 axis point x = L/2 and x = L/4 relative to its undeformed position in the (translating) base frame,
 i.e. (x - X, y - y_base(t)). These points are nodes of the mesh.
 
-RESULTS: filled in below after the convergence study (see also validation/README.md).
+Reference settings: 192 elements, h = 6.25e-6 s (320 000 steps), generalized-alpha with spectral
+radius 0.9, full Newton, EigenSparse, absTol 5e-6, relTol 1e-8, no adaptive step. Run time 380 s.
+Newton: the residual stalls at a round-off floor that grows with the mesh (about 1e-7 at 32 el,
+2.5e-7 at 64, 7e-7 at 128, 2e-6 at 256, independent of h); absTol 1e-7 stops the run at 64 el.
+absTol 1e-6 and 5e-6 give identical results (64 el, h = 1.25e-5).
+
+Convergence (max difference in % of peak, mid_u2 / quarter_u1 / quarter_u2). mid_u1 is zero by
+symmetry (|mid_u1| < 2.2e-14 m in every run), so its % is round-off and not listed.
+  Elements (h = 6.25e-6, against 256 el): 64: 0.18/0.12/0.14; 128: 0.010/0.0070/0.0082;
+    192: 0.0015/0.0010/0.0012. At h = 2.5e-5 against 256 el: 16: 41/22/34; 32: 2.9/1.9/2.3;
+    64: 0.18/0.12/0.14; 128: 0.010/0.0070/0.0082. Fourth order; the 192-el error is about 0.002 %.
+  Step (64 el, against h = 3.125e-6): 1e-4: 1.10/0.74/0.84; 5e-5: 0.27/0.19/0.21;
+    2.5e-5: 0.068/0.046/0.052; 1.25e-5: 0.016/0.011/0.012; 6.25e-6: 0.0032/0.0022/0.0025.
+    Second order; the step error of h = 6.25e-6 is about 0.0043 %. The step error does not depend on
+    the mesh: h = 1.25e-5 against 6.25e-6 is 0.0130/0.0088/0.0098 % at 128 el and
+    0.0129/0.0088/0.0098 % at 64 el. 32 el with h = 1e-3 is off by 80/25/69 %.
+  Spectral radius (64 el, h = 1.25e-5, against 0.9): 0.8: 7.4e-4/5.0e-4/5.6e-4 %;
+    0.95: 1.6e-4/1.1e-4/1.2e-4 %.
+  Reduced-order axial integration (--reduced) against full integration, same mesh and step
+    (h = 2.5e-5): 64 el 4.3e-4/2.8e-4/3.5e-4 %, 128 el 2.9e-5/1.9e-5/2.3e-5 %: no membrane locking.
+  Estimated total error of the reference: about 0.006 % of peak (elements 0.002 %, step 0.004 %).
+Both errors are phase errors of the free vibration after t = T. They grow about linearly with time,
+and the 33 Hz component of the response dominates them (spectrum for t > 0.5 s: 8.7 Hz main line,
+33 Hz at 13 %).
+
+Peaks (the 5 ms samples): mid_u2 max +4.238334e-3 m at t = 0.345 s (deceleration phase), min
+-3.895713e-3 m at t = 0.140 s (acceleration phase); after t = T, |mid_u2| <= 2.12e-3 m.
+quarter_u2 max +3.118268e-3 m at 0.390 s, min -2.704763e-3 m at 0.140 s. quarter_u1 min
+-8.588824e-6 m at 0.390 s, max +8.3e-7 m at 1.565 s. Between the samples the response peaks higher:
+with output every 0.25 ms (64 el, h = 2.5e-5) mid_u2 reaches +4.304e-3 m at t = 0.343 s (1.5 % above
+the sample max) and -3.899e-3 m at 0.141 s.
+Bending only: q = rho A a_max = 3.1567 N/m (a_max = 2 pi D/T^2 = 20.106 m/s^2), w = q L^4/(384 EI)
+= 2.466e-2 m: 5.8 times the peak found. The static nonlinear (von Karman, uniform axial force) midspan
+deflection under q (static_membrane(): closed form for a given axial force N, N from the extension;
+a separate finite-difference solution agreed) is 3.105e-3 m, with N = 97.3 N: membrane tension cuts
+the static deflection by a factor 7.9. Every run prints both static values.
 """
 import argparse, os, sys, time
 import numpy as np
@@ -50,11 +87,34 @@ D, T_RAMP, T_END, DT_OUT = 0.8, 0.5, 2.0, 0.005
 A_MAX = 2 * np.pi * D / T_RAMP**2
 W_BENDING = RHOA * A_MAX * L**4 / (384.0 * EI)  # static clamped-clamped midspan deflection, bending only
 NEL_REF, H_REF = 192, 6.25e-6  # reference discretisation (see the convergence record above)
-NAMES = ['mid_u1', 'mid_u2', 'quarter_u1', 'quarter_u2']
+NAMES = ['u1_at_0.5', 'u2_at_0.5', 'u1_at_0.25', 'u2_at_0.25']  # flexbeam's station columns (mid, quarter)
 
 
 def base_y(t):
     return smooth_ramp(t, D, T_RAMP)
+
+
+def static_membrane(q=RHOA * A_MAX):
+    """Static clamped-clamped strip under a uniform load q with membrane tension (von Karman):
+    EI w'''' - N w'' = q with a uniform axial force N = EA/(2L) int w'^2 dx. For a given N (xi = x - L/2,
+    a = L/2, k^2 = N/EI): w = q (a^2 - xi^2)/(2N) - B (cosh(k a) - cosh(k xi)), B = q a/(N k sinh(k a));
+    N is then found from the extension. Returns (midspan deflection, N)."""
+    from scipy.optimize import brentq
+    a = 0.5 * L
+    xi, wq = np.polynomial.legendre.leggauss(200)
+    xi, wq = a * xi, a * wq
+
+    def parts(N):
+        k = np.sqrt(N / EI)
+        return k, q * a / (N * k * np.sinh(k * a))
+
+    def resid(N):
+        k, B = parts(N)
+        wp = B * k * np.sinh(k * xi) - q * xi / N
+        return N - EA / (2 * L) * np.sum(wq * wp**2)
+    N = brentq(resid, 1e-6, 1e5, xtol=1e-12)
+    k, B = parts(N)
+    return q * a**2 / (2 * N) - B * (np.cosh(k * a) - 1.0), N
 
 
 def run(nel=NEL_REF, h=H_REF, rho=0.9, tEnd=T_END, absTol=5e-6, relTol=1e-8, reduced=False, verbose=False):
@@ -158,8 +218,9 @@ if __name__ == '__main__':
     print('success', ok, 'wall %.1f s, nel %d, h %g, rho %g, abstol %g%s, base motion error %.2e'
           % (wall, a.nel, a.h, a.rho, a.abstol, ', reduced' if a.reduced else '', err_base))
     print(summary(data, NAMES, tdigits=3))
-    print('static bending-only midspan deflection q L^4/(384 EI) = %.6e m (q = rho A a_max = %.6e N/m)'
-          % (W_BENDING, RHOA * A_MAX))
+    w_mem, N_mem = static_membrane()
+    print('static midspan deflection under q = rho A a_max = %.6e N/m: bending only q L^4/(384 EI) = %.6e m; '
+          'with membrane tension %.6e m (N = %.3f N)' % (RHOA * A_MAX, W_BENDING, w_mem, N_mem))
     if a.out:
         print('wrote', write_csv(data, a.out))
     if a.npy:
