@@ -44,3 +44,19 @@ def test_free_vibration_decays_at_the_damping_ratio(damping, zeta):
 
 def test_no_damping_by_default():
     assert decay_rate({}) < 1e-3 * W1  # numerical damping of generalized-alpha on the resolved first mode
+
+
+def test_modal_damping_with_the_igc_basis():
+    """The modal ratio is the same whatever the basis (IGC's own modes are not orthonormal coordinates)."""
+    raw, _ = load("spinup")
+    raw = copy.deepcopy(raw)
+    raw["model"] = {"formulation": "igc"}
+    raw["damping"] = {"modal_ratio": 0.02}
+    sc = parse(raw)
+    eqs = sc.model.equations
+    n = eqs.size
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(eqs.mass, eqs.stiffness0), -np.linalg.solve(eqs.mass, eqs.damping0)]])
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 1e-6]
+    zeta = -lam.real / np.abs(lam)
+    np.testing.assert_allclose(zeta, 0.02, rtol=1e-6)

@@ -7,7 +7,8 @@ component F1 gives Q = F1 (Phi_s - P q): besides its forcing, the stiffness F1 P
 compression softens), as the weight of a hanging beam does. Per unit A component:
 
     tip force:          f = (Phi_s, Phi_2, Phi_3)(L),      K_1 = P(L)
-    tip torque:         f = (Theta_1, Theta_2, Theta_3)(L)  (twist, -u3', u2'), no stiffness
+    tip torque:         f = (Theta_1, Theta_2, Theta_3)(L)  (twist, -u3', u2'), and from the
+                        section's second-order rotation Gamma (eq. 2.2) K = (NR_23, -NR_13, NR_12)(L)
     distributed force:  f = int (Phi_s, Phi_2, Phi_3) dx,   K_1 = int_0^L P(x) dx = int (L - x) (Phi_2'^T Phi_2' + Phi_3'^T Phi_3') dx
 
 The A components of an inertial-frame load are R(t)^T e_k law(t). The equations carry one stack of
@@ -34,13 +35,16 @@ class BeamLoad:
     frame: str
     law: Law
 
-    def unit_terms(self, basis: ModalBasis, foreshortening: bool) -> tuple[np.ndarray, np.ndarray]:
+    def unit_terms(self, basis: ModalBasis, foreshortening: bool, second_order: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """(stiffness (3, nu, nu), forcing (3, nu)) per unit A component of the load."""
         L, n = basis.length, basis.size
         K = np.zeros((3, n, n))
         if self.kind == "tip_torque":
-            th = basis.field("theta1", L)[0]
-            return K, np.stack([th, -basis.field("u3", L, 1)[0], basis.field("u2", L, 1)[0]])
+            theta = np.stack([basis.field("theta1", L)[0], -basis.field("u3", L, 1)[0], basis.field("u2", L, 1)[0]])
+            if second_order:  # T . Gamma(theta) Theta_r: a torque fixed in A twists a bent section (as K_Gamma, eq. 5.8)
+                outer = lambda a, b: np.outer(theta[a], theta[b])  # noqa: E731
+                K[0], K[1], K[2] = outer(1, 2), -outer(0, 2), outer(0, 1)
+            return K, theta
         if self.kind == "tip_force":
             f = np.stack([basis.field(name, L)[0] for name in ("s", "u2", "u3")])
             if foreshortening:

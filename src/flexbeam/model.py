@@ -125,16 +125,16 @@ class Model:
             full = full + MotionEquations.build(tip_body.integrals(basis, beam, form.foreshortening, form.second_order))
         loads = motion.loads if isinstance(motion, PrescribedMotion) else motion.beam_loads
         if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
-            terms = [load.unit_terms(basis, form.foreshortening) for load in loads]
+            terms = [load.unit_terms(basis, form.foreshortening, form.second_order) for load in loads]
             full = full.with_features(np.concatenate([k for k, _ in terms]), np.concatenate([f for _, f in terms]))
         constraints, nonlinear = boundary_constraints(basis, root, tip, natural_conditions, form.nonlinear_tip_u1)
-        Z = null_space_basis(basis, constraints)
-        if form.modes_as_basis:
-            Z = Z @ own_modes(basis, Z, full.mass, integrals.stiffness)
+        Z0 = null_space_basis(basis, constraints)  # orthonormal
         if damping is not None and not damping.off:
-            full = replace(full, damping0=damping.matrix(full.mass, integrals.stiffness, Z))
+            full = replace(full, damping0=damping.matrix(full.mass, integrals.stiffness, Z0))
+        Z = Z0 @ own_modes(basis, Z0, full.mass, integrals.stiffness) if form.modes_as_basis else Z0
+        # linear constraints are eliminated with nonlinear terms, and IGC has none left (its basis satisfies them)
         nonlinear_terms = nonlinear is not None or form.nonlinear_strain
-        if constraint_method == "elimination" or nonlinear_terms:  # nonlinear terms: linear constraints eliminated
+        if constraint_method == "elimination" or nonlinear_terms or form.modes_as_basis:
             eqs, transform = eliminate(full, Z)
         else:
             eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)

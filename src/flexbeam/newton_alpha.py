@@ -7,7 +7,9 @@ NSD axial force f_nl(eta) and the multipliers lam of the nonlinear constraints P
     M eta'' + C(t) eta' + K(t) eta + f_nl(eta) + G(eta)^T lam = f(t),   G = dPhi/deta.
 
 Arnold-Bruls generalized-alpha (as for the free base, eq. 9.10): the equations hold at t_{n+1};
-per step, Newton's method on (eta''_{n+1}, lam) with the exact Jacobian. The constraint row is
+per step, Newton's method on (eta''_{n+1}, lam) with the exact Jacobian. At a breakpoint of a law
+(a pulse's end) the step ending there takes the left limit and the next restarts from the
+right-limit equations, as for the free base. The constraint row is
 either Phi(eta_{n+1}) = 0 itself ("elimination": the index-3 form, the constraint satisfied to the
 Newton tolerance at every step) or Baumgarte's Phi'' + 2 alpha Phi' + beta^2 Phi = 0 ("baumgarte").
 Each step is a few dense array operations; the loop over steps is Python (these cases are small).
@@ -38,7 +40,10 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
     n = eqs.size
     m = 0 if constraint is None else len(constraint.names)
     M = eqs.mass
-    C, K, f = _coefficients(eqs, motion, grid)
+    jumps = np.isin(grid, motion.breakpoints)
+    C, K, f = _coefficients(eqs, motion, np.where(jumps, np.nextafter(grid, -np.inf), grid))  # left limits at step ends
+    if jumps.any():  # right limits for the restarts there
+        C_r, K_r, f_r = _coefficients(eqs, motion, grid[jumps])
     d, v, lam = np.zeros((len(grid), n)), np.zeros((len(grid), n)), np.zeros((len(grid), m))
     d[0], v[0] = d0, v0
 
@@ -63,8 +68,20 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
         z = np.linalg.solve(M, -force)
     a = z.copy()
     alpha_b, beta_b = baumgarte if baumgarte else (0.0, 0.0)
+    restart = {int(k): j for j, k in enumerate(np.flatnonzero(jumps))}
     for k in range(len(grid) - 1):
         h = grid[k + 1] - grid[k]
+        if k in restart and k > 0:  # a load or motion law jumps here: accelerations from the right-limit equations
+            j = restart[k]
+            force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + (0.0 if strain is None else strain.force(d[k])[0])
+            if m:
+                G = constraint.gradient(d[k])
+                A = np.block([[M, G.T], [G, np.zeros((m, m))]])
+                sol = np.linalg.solve(A, np.concatenate([-force, np.einsum("i,mij,j->m", v[k], constraint.P, v[k])]))
+                z, lam[k] = sol[:n], sol[n:]
+            else:
+                z = np.linalg.solve(M, -force)
+            a = z.copy()
         bd = d[k] + h * v[k] + h * h * (0.5 - beta) * a
         bv = v[k] + h * (1.0 - gamma) * a
         ac = (af * z - am * a) / (1.0 - am)
@@ -82,8 +99,11 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
                 J = J - beta * h * h * ca * np.einsum("m,mij->ij", ln, constraint.P)
                 if baumgarte:
                     phi, dphi = constraint.value(x), G @ xd
-                    rc = G @ zn - np.einsum("i,mij,j->m", xd, constraint.P, xd) + 2 * alpha_b * dphi + beta_b**2 * phi
-                    Jc = G * (1.0 + 2 * alpha_b * gamma * h * ca + beta_b**2 * beta * h * h * ca)
+                    Pz, Pxd = constraint.P @ zn, constraint.P @ xd  # (m, n)
+                    rc = G @ zn - np.einsum("i,mi->m", xd, Pxd) + 2 * alpha_b * dphi + beta_b**2 * phi
+                    # d/dz of G(x) z - x'^T P x' + 2 alpha G(x) x' + beta^2 Phi(x), x and x' depending on z
+                    Jc = (G * (1.0 + 2 * alpha_b * gamma * h * ca + beta_b**2 * beta * h * h * ca)
+                          - beta * h * h * ca * Pz - (2 * gamma * h * ca + 2 * alpha_b * beta * h * h * ca) * Pxd)
                 else:  # index 3: Phi(eta_{n+1}) = 0, scaled by 1 / (beta' h^2)
                     rc = constraint.value(x) / (beta * h * h * ca)
                     Jc = G
