@@ -73,3 +73,49 @@ def test_euler_buckling_of_a_compressed_cantilever():
 
     w2_0 = w2(0.0)
     assert abs(w2(0.999 * P_cr)) < 0.01 * w2_0 and w2(1.01 * P_cr) < 0.0
+
+
+def test_tip_torque_stiffness_from_exact_rotations():
+    """A torque T fixed in A at the tip: its generalized force is T . omega_r with omega_r the exact
+    partial angular velocity of the tip section (skew(omega_rel) = C' C^T, C = R3 R2 R1 of the exact
+    angles (theta1, -u3', u2'), built here with its own rotation matrices); linearised in q by
+    central differences, it must equal -K q of the package's load stiffness."""
+    import numpy as np
+
+    from flexbeam import Law, ModalBasis
+    from flexbeam.beam_loads import BeamLoad
+
+    def rot(k, a):
+        c, s = np.cos(a), np.sin(a)
+        R = np.eye(3)
+        i, j = [(1, 2), (2, 0), (0, 1)][k]
+        R[i, i] = R[j, j] = c
+        R[j, i], R[i, j] = s, -s
+        return R
+
+    basis = ModalBasis(2.0, 2, 3, 2)
+    L = basis.length
+    theta_rows = np.stack([basis.field("theta1", L)[0], -basis.field("u3", L, 1)[0], basis.field("u2", L, 1)[0]])
+    T = np.array([0.7, -1.3, 0.4])
+
+    def generalized_force(q):
+        th = theta_rows @ q
+        C = rot(2, th[2]) @ rot(1, th[1]) @ rot(0, th[0])
+        Q = np.zeros(basis.size)
+        for r in range(basis.size):  # omega_rel for q' = e_r, by differentiating C along theta_rows[:, r]
+            d = 1e-6
+            th2 = th + d * theta_rows[:, r]
+            C2 = rot(2, th2[2]) @ rot(1, th2[1]) @ rot(0, th2[0])
+            th0 = th - d * theta_rows[:, r]
+            C0 = rot(2, th0[2]) @ rot(1, th0[1]) @ rot(0, th0[0])
+            S = (C2 - C0) / (2 * d) @ C.T
+            Q[r] = T @ np.array([S[2, 1], S[0, 2], S[1, 0]])
+        return Q
+
+    h = 1e-4
+    E = np.eye(basis.size)
+    dQ = np.stack([(generalized_force(h * e) - generalized_force(-h * e)) / (2 * h) for e in E], axis=1)
+    K_units, f_units = BeamLoad("tip_torque", 1, "base", Law("constant", {"value": 1.0})).unit_terms(basis, True, True)
+    np.testing.assert_allclose(generalized_force(np.zeros(basis.size)), T @ f_units, atol=1e-9)
+    K = np.einsum("a,aij->ij", T, K_units)
+    np.testing.assert_allclose(-K, dQ, atol=1e-6 * np.abs(dQ).max())
