@@ -1,8 +1,8 @@
 """Figure of the satellite (validation.md V4): base angular velocity, flexible beside rigid, and tip deflection.
 
 Runs the built-in `satellite` scenario and plots omega3 and rigid_omega3 with the Exudyn reference
-(validation/reference/satellite_rz.csv), as in the seed's figures 8 and 10. Needs matplotlib
-(pip install ".[plot]").
+(validation/reference/satellite_rz.csv), as in the seed's figures 8 and 10 (matplotlib, a
+dependency of flexbeam).
 
     python docs/figures/satellite.py            # writes docs/figures/satellite.png
 """
