@@ -1,4 +1,4 @@
-"""Shared by the reference scripts: reading saved runs, peak summaries, comparisons in % of peak."""
+"""Shared by the reference scripts: reading saved runs, peak summaries, comparisons in % of peak, solver settings."""
 import numpy as np
 
 TIP_NAMES = ['tip_u1', 'tip_u2', 'tip_u3', 'tip_theta1']
@@ -35,3 +35,28 @@ def compare(files, names=TIP_NAMES):
             pk = np.max(np.abs(ref[:n, k + 1]))
             out.append('%s %.3e%%' % (nm, 100 * np.max(np.abs(d[:n, k + 1] - ref[:n, k + 1])) / pk if pk > 0 else 0))
         print('%-32s %s' % (f, '  '.join(out)))
+
+
+def alpha_settings(exu, rho, rel_tol, abs_tol, write_period, verbose=False, sparse=True, t_end=None, h=None):
+    """Exudyn SimulationSettings shared by the reference models: generalized-alpha with spectral radius
+    rho, full Newton (rel_tol, abs_tol), no adaptive step (fail loudly rather than shrink it), sensors
+    written every write_period s, no solution file; EigenSparse unless sparse is False; steps of h up
+    to t_end when given (a run in phases sets them itself)."""
+    ss = exu.SimulationSettings()
+    if t_end is not None:
+        ss.timeIntegration.numberOfSteps = int(round(t_end / h))
+        ss.timeIntegration.endTime = t_end
+    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
+    ss.timeIntegration.newton.useModifiedNewton = False
+    ss.timeIntegration.verboseMode = int(verbose)
+    ss.timeIntegration.adaptiveStep = False
+    ss.timeIntegration.newton.relativeTolerance = rel_tol
+    ss.timeIntegration.newton.absoluteTolerance = abs_tol
+    if sparse:
+        ss.linearSolverType = exu.LinearSolverType.EigenSparse  # dense is much slower at >= 64 elements
+    ss.solution.sensors.writePeriod = write_period
+    ss.solution.file.write = False
+    ss.solution.sensors.active = True
+    ss.show.statistics = False
+    return ss
+

@@ -52,7 +52,7 @@ warnings.filterwarnings('ignore', category=DeprecationWarning)
 import exudyn as exu
 from exudyn.itemInterface import *
 from exudyn.beams import GenerateStraightLineANCFCable2D
-from reference_io import compare, summary
+from reference_io import alpha_settings, compare, summary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
@@ -153,18 +153,7 @@ def run(nel=16, h=0.01, rho=0.9, tEnd=T_END, switch='split', EIx=EI, EAx=EA, abs
     mbs.Assemble()
     qref = [np.array(mbs.GetNodeParameter(n, 'referenceCoordinates')) for n in cNodes]
 
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
-    ss.timeIntegration.newton.useModifiedNewton = False
-    ss.timeIntegration.verboseMode = int(verbose)
-    ss.timeIntegration.adaptiveStep = False  # fail loudly instead of silently shrinking the step
-    ss.timeIntegration.newton.relativeTolerance = relTol
-    ss.timeIntegration.newton.absoluteTolerance = absTol
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse  # dense is much slower at >= 64 el
-    ss.solution.sensors.writePeriod = DT_OUT
-    ss.solution.file.write = False
-    ss.solution.sensors.active = True
-    ss.show.statistics = False
+    ss = alpha_settings(exu, rho, relTol, absTol, DT_OUT, verbose)
 
     allS = [sBase, sBaseV, sTip] + sQ + sV
     store = [[] for _ in allS]

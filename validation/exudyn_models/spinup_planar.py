@@ -19,7 +19,7 @@ warnings.filterwarnings('ignore', category=DeprecationWarning)
 import exudyn as exu
 from exudyn.itemInterface import *
 from exudyn.beams import GenerateStraightLineANCFCable2D
-from reference_io import summary
+from reference_io import alpha_settings, summary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
@@ -76,19 +76,7 @@ def run(Os=4.0, EA=EA0, nel=16, h=1e-3, rho=0.9, tEnd=T_END, verbose=False):
                                     outputVariableType=exu.OutputVariableType.Coordinates))
     mbs.Assemble()
 
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.numberOfSteps = int(round(tEnd / h))
-    ss.timeIntegration.endTime = tEnd
-    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
-    ss.timeIntegration.newton.useModifiedNewton = False
-    ss.timeIntegration.verboseMode = 1 if verbose else 0
-    ss.timeIntegration.adaptiveStep = False  # fail loudly instead of silently shrinking the step
-    ss.timeIntegration.newton.relativeTolerance = 1e-8
-    ss.timeIntegration.newton.absoluteTolerance = ABSTOL
-    ss.solution.sensors.writePeriod = DT_OUT
-    ss.solution.file.write = False
-    ss.solution.sensors.active = True
-    ss.show.statistics = False
+    ss = alpha_settings(exu, rho, 1e-8, ABSTOL, DT_OUT, verbose, sparse=False, t_end=tEnd, h=h)
 
     t0 = time.time()
     ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)

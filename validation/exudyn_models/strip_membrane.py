@@ -74,7 +74,7 @@ from exudyn.itemInterface import *
 from exudyn.beams import GenerateStraightLineANCFCable2D
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from reference_io import compare, summary  # noqa: E402
+from reference_io import alpha_settings, compare, summary  # noqa: E402
 from channel3d_common import smooth_ramp  # noqa: E402  (the same smooth-ramp law)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -159,20 +159,7 @@ def run(nel=NEL_REF, h=H_REF, rho=0.9, tEnd=T_END, absTol=5e-6, relTol=1e-8, red
     sBase = mbs.AddSensor(SensorNode(nodeNumber=nBase, storeInternal=True, outputVariableType=OV.Coordinates))
     mbs.Assemble()
 
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.numberOfSteps = int(round(tEnd / h))
-    ss.timeIntegration.endTime = tEnd
-    ss.timeIntegration.generalizedAlpha.spectralRadius = rho
-    ss.timeIntegration.newton.useModifiedNewton = False
-    ss.timeIntegration.verboseMode = int(verbose)
-    ss.timeIntegration.adaptiveStep = False  # fail loudly instead of silently shrinking the step
-    ss.timeIntegration.newton.relativeTolerance = relTol
-    ss.timeIntegration.newton.absoluteTolerance = absTol
-    ss.linearSolverType = exu.LinearSolverType.EigenSparse
-    ss.solution.sensors.writePeriod = DT_OUT
-    ss.solution.file.write = False
-    ss.solution.sensors.active = True
-    ss.show.statistics = False
+    ss = alpha_settings(exu, rho, relTol, absTol, DT_OUT, verbose, t_end=tEnd, h=h)
 
     t0 = time.time()
     ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
