@@ -29,10 +29,9 @@ from dataclasses import replace  # noqa: E402
 import numpy as np  # noqa: E402
 
 from flexbeam import simulate  # noqa: E402
-from flexbeam.coupled import CoupledSystem, excited_coordinates  # noqa: E402
 from flexbeam.free_base import rotation_from_vector  # noqa: E402
 from flexbeam.scenario import builtin_names, load, parse  # noqa: E402
-from flexbeam.simulation import Result, output_times  # noqa: E402
+from flexbeam.simulation import Result, free_system, output_times  # noqa: E402
 
 
 def best_of(repeats, fn):
@@ -48,7 +47,7 @@ def outputs(result, model=None) -> dict:
     """The compared outputs: tip u1, u2, u3, theta1, the midspan's for a held tip and, for a free base, omega1..3."""
     out = {name: result.tip[:, i] for i, name in enumerate(("u1", "u2", "u3", "theta1"))}
     if model is not None and model.tip_held:
-        mid = model.observed_deformation(result.q)[:, 4:]
+        mid = model.station(model.beam.length / 2).deformation(result.q)
         out.update({f"mid_{name}": mid[:, i] for i, name in enumerate(("u1", "u2", "u3", "theta1"))})
     if result.base is not None:
         out.update({f"omega{k + 1}": result.base["omega"][:, k] for k in range(3)})
@@ -71,10 +70,8 @@ def radau_free(sc):
     from scipy.integrate import solve_ivp
 
     model, base = sc.model, sc.model.motion
-    momenta = model.base_momenta()
-    keep = excited_coordinates(model.equations, momenta, base, np.zeros(model.equations.size))
-    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base)
-    kernel, n, nr = system.kernel(), system.size, len(system.rot)
+    system, _, keep = free_system(model, np.zeros(model.equations.size))
+    kernel, n, nr = system.kernel, system.size, len(system.rot)
     if nr > 1:
         return None
 

@@ -13,6 +13,7 @@ tensors at each Newton iterate; this module holds the system's data and what is 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -54,16 +55,9 @@ class CoupledSystem:
     def size(self) -> int:
         return self.base_size + self.eqs.size
 
-    def base_vectors(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(omega in A components, velocity of A* in N components) from the speeds v."""
-        nr, nt = len(self.rot), len(self.trans)
-        omega, vel = np.zeros(3), np.zeros(3)
-        omega[self.rot] = v[:nr]
-        vel[self.trans] = v[nr : nr + nt]
-        return omega, vel
-
+    @cached_property
     def kernel(self) -> Kernel:
-        """The compiled equations and step loop (flexbeam._coupled_kernel) on this system's arrays."""
+        """The compiled equations and step loop (flexbeam._coupled_kernel) on this system's arrays (built once)."""
         e, m = self.eqs, self.momenta
         c = np.ascontiguousarray
         arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)
@@ -138,7 +132,7 @@ def rest_frequencies(system: CoupledSystem) -> np.ndarray:
     from scipy.linalg import eig
 
     n, nb = system.size, system.base_size
-    mass = system.kernel().equations(np.zeros(12), np.eye(3), np.zeros(n), np.zeros(n))[0]
+    mass = system.kernel.equations(np.zeros(12), np.eye(3), np.zeros(n), np.zeros(n))[0]
     K = np.zeros((n, n))
     K[nb:, nb:] = system.eqs.stiffness0
     w2 = eig(K, mass, right=False)

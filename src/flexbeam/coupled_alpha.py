@@ -56,7 +56,7 @@ def _attitude_at(system: CoupledSystem, grid, d, Rs, t, d_out):
 def coupled_alpha(system: CoupledSystem, t_out: np.ndarray, d0, v0, R0, settings: Settings) -> Solution:
     """Generalized-alpha with step doubling for the free base; Solution.attitude holds R at the outputs."""
     breakpoints = system.base.breakpoints
-    kernel = system.kernel()
+    kernel = system.kernel
 
     def run(grid):
         return _run(system, kernel, grid, d0, v0, R0, settings.rho_inf)

@@ -131,9 +131,9 @@ class MotionEquations:
         return MotionEquations(
             mass=lr(self.mass),
             damping0=lr(self.damping0),
-            damping=np.einsum("ki,mij,jl->mkl", left, self.damping, right),
+            damping=left @ self.damping @ right,
             stiffness0=lr(self.stiffness0),
-            stiffness=np.einsum("ki,mij,jl->mkl", left, self.stiffness, right),
+            stiffness=left @ self.stiffness @ right,
             forcing=self.forcing @ left.T,
         )
 

@@ -70,15 +70,19 @@ def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray, offset=None)
     # eq. 2.6 (theta x c added to the elastic axis)
     R1 = np.stack([s + c3 * t2 - c2 * t3, u2 + c1 * t3 - c3 * t1, u3 + c2 * t1 - c1 * t2])
 
-    def sym(a, b):
-        outer = np.einsum("xi,xj->xij", a, b)
-        return outer + outer.transpose(0, 2, 1)
+    R2 = np.zeros((3, len(x), basis.size, basis.size))
+
+    def add(row, coefficient, a, b):  # R2[row] += coefficient (a b^T + b a^T), skipped for a zero offset
+        if coefficient != 0.0:
+            outer = np.einsum("xi,xj->xij", a, b)
+            R2[row] += coefficient * (outer + outer.transpose(0, 2, 1))
 
     # eq. 2.7: second-order part of C c (R2 such that r2 = 1/2 q^T R2 q)
-    R2_1 = c2 * sym(t1, t2) + c3 * sym(t1, t3) - c1 * (sym(t2, t2) + sym(t3, t3)) / 2.0
-    R2_2 = -c2 * (sym(t1, t1) + sym(t3, t3)) / 2.0 + c3 * sym(t2, t3)
-    R2_3 = -c3 * (sym(t1, t1) + sym(t2, t2)) / 2.0
-    return R1, theta, np.stack([R2_1, R2_2, R2_3])
+    for row, coefficient, a, b in ((0, c2, t1, t2), (0, c3, t1, t3), (0, -c1 / 2, t2, t2), (0, -c1 / 2, t3, t3),
+                                   (1, -c2 / 2, t1, t1), (1, -c2 / 2, t3, t3), (1, c3, t2, t3),
+                                   (2, -c3 / 2, t1, t1), (2, -c3 / 2, t2, t2)):
+        add(row, coefficient, a, b)
+    return R1, theta, R2
 
 
 def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, second_order: bool = True) -> ModalIntegrals:

@@ -27,14 +27,10 @@ def _atomic_write(path: Path, text: str) -> None:
 
 def station_columns(model, result: Result, stations) -> tuple[tuple[str, ...], np.ndarray]:
     """Columns u1_at_X, u2_at_X, u3_at_X, theta1_at_X (m, rad) for each station X (m, as given)."""
-    from .formulations import FORMULATIONS
-    from .model import Station
-
     names, values = [], []
     for x in stations:
-        station = Station.at(model.basis, float(x), FORMULATIONS[model.formulation].foreshortening)
         names += [f"{c}_at_{x}" for c in ("u1", "u2", "u3", "theta1")]
-        values.append(station.deformation(result.q))
+        values.append(model.station(float(x)).deformation(result.q))
     return tuple(names), (np.concatenate(values, axis=1) if values else np.zeros((len(result.t), 0)))
 
 

@@ -190,17 +190,15 @@ class Model:
         largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]
         return shapes @ (amplitudes / largest)
 
+    def station(self, x: float) -> Station:
+        """The deformation operators at x (m), with this formulation's u1."""
+        return Station.at(self.basis, x, FORMULATIONS[self.formulation].foreshortening)
+
     @property
     def observed(self) -> tuple[Station, ...]:
         """The stations whose deformation step doubling controls: the tip, and the midspan when the
         tip is held to the base (its deflection is then zero)."""
-        if not self.tip_held:
-            return (self.tip,)
-        return (self.tip, Station.at(self.basis, self.beam.length / 2, FORMULATIONS[self.formulation].foreshortening))
-
-    def observed_deformation(self, q: np.ndarray) -> np.ndarray:
-        """(u1, u2, u3, theta1) of each observed station, side by side: (nt, 4 k)."""
-        return np.concatenate([s.deformation(q) for s in self.observed], axis=1)
+        return (self.tip, self.station(self.beam.length / 2)) if self.tip_held else (self.tip,)
 
     def constraint_residual(self, q: np.ndarray) -> np.ndarray:
         """Max over every constraint (linear and nonlinear) of its residual, per row of q (nt, nu)."""

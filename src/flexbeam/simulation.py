@@ -121,8 +121,13 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     keep = model.equations.excited(omega, features, seed)
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
-        scale = _observe_scale(model)
-        settings = replace(settings, observe=lambda eta: model.observed_deformation(eta @ Z.T) * np.tile(scale, len(model.observed)))
+        stations, scale = model.observed, _observe_scale(model)
+
+        def observe(eta):
+            q = eta @ Z.T
+            return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
+
+        settings = replace(settings, observe=observe)
     if nonlinear is not None or strain is not None:
         if method != "generalized_alpha":
             raise ValueError(f"method {method!r} is not available with nonlinear constraints or strain; expected generalized_alpha")
@@ -152,16 +157,10 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
         settings = replace(settings, initial_step=initial_step(model, t_end))
     t_out = output_times(t_end, output_step)
     start = time.perf_counter()
-    momenta = model.base_momenta()
     q0 = model.static_shape(*base.initial_tip_displacement) + model.modal_deflection(base.initial_mode_amplitudes)
     eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
-    keep = excited_coordinates(model.equations, momenta, base, eta0)
+    system, rigid, keep = free_system(model, eta0)
     Z = model.transform[:, keep]
-    arms = load_arms(model)
-    system = CoupledSystem(model.equations.select(keep), momenta.select(keep), base,
-                           tuple((r, a0, aB[:, keep]) for r, a0, aB in arms))
-    rigid = CoupledSystem(model.equations.select(keep[:0]), momenta.select(keep[:0]), base,
-                          tuple((r, a0, aB[:, :0]) for r, a0, aB in arms))
     nb, nr = system.base_size, len(system.rot)
     v_base = np.concatenate([np.asarray(base.initial_angular_velocity, float)[system.rot],
                              np.asarray(base.initial_velocity, float)[system.trans]])
@@ -192,6 +191,22 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
     return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats, history)
+
+
+def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:
+    """(the coupled system of the coordinates that can move, the same base with a rigid beam, their indices).
+
+    eta0: the initial deformation in the integration coordinates (it may excite coordinates).
+    """
+    momenta = model.base_momenta()
+    keep = excited_coordinates(model.equations, momenta, model.motion, eta0)
+    arms = load_arms(model)
+
+    def system(k):
+        return CoupledSystem(model.equations.select(k), momenta.select(k), model.motion,
+                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms))
+
+    return system(keep), system(keep[:0]), keep
 
 
 def load_arms(model: Model) -> list[tuple[float, np.ndarray, np.ndarray]]:
