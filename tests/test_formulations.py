@@ -115,11 +115,12 @@ def test_membrane_dominated(strip_runs):
     25 mm static). NSD is not run here: it needs ~40 axial modes and a minute (README)."""
     mid = {f: np.abs(cols["u2_at_0.5"]).max() for f, (_, cols) in strip_runs.items()}
     assert all(r.ok for r, _ in strip_runs.values())
-    assert mid["igc"] > 5 * mid["aigc"] and mid["linear"] > 5 * mid["aigc"]
     ref = np.loadtxt(REFERENCE / "strip_membrane.csv", delimiter=",", skiprows=1)
     names = (REFERENCE / "strip_membrane.csv").read_text().splitlines()[0].split(",")
+    ref_peak = np.abs(ref[:, names.index("u2_at_0.5")]).max()
+    assert mid["igc"] > 5 * ref_peak and mid["linear"] > 5 * ref_peak  # measured 9.4 times
     r, cols = strip_runs["aigc"]
-    assert mid["aigc"] == pytest.approx(np.abs(ref[:, names.index("u2_at_0.5")]).max(), rel=0.01)
+    assert mid["aigc"] == pytest.approx(ref_peak, rel=0.01)
     ramp = ref[:, 0] < 0.6
     for column in ("u2_at_0.5", "u2_at_0.25"):
         y = ref[:, names.index(column)]
