@@ -4,7 +4,8 @@ Prints, for each built-in scenario: model build time, integration wall time (bes
 repeats), steps and right-hand-side evaluations at the default tolerance; the same for a run with
 a 100 times tighter tolerance and the default's deviation from it in % of peak of each tip output;
 a run with twice the tolerance (to show the speed at about 1 % accuracy); a run with twice the
-modes of every family (the modal convergence of the scenario's choice); and, as a baseline
+modes of every family (the modal convergence of the scenario's choice); with the torsion-bending
+coupling on, the same run without it (its cost, and what leaving it out changes); and, as a baseline
 measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
 finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
@@ -130,6 +131,12 @@ def main():
               f"of {default.stats['coordinates']}), model build {build_time * 1e3:.1f} ms")
         print(f"  default  rtol={sc.settings.rtol:g}: {wall * 1e3:8.2f} ms, {default.stats['steps']} steps, "
               f"{default.stats['rhs_evaluations']} rhs evaluations, step {default.stats['step']:.4g} s, {default.status}")
+        if default.stats.get("torsion_bending_active"):  # the cost of the coupling: the same run without it
+            linear = parse(dict(raw, model=dict(raw.get("model", {}), torsion_bending="linear")), label)
+            lin_wall, lin = best_of(args.repeats, lambda: simulate(linear.model, sc.t_end, sc.output_step, "generalized_alpha",
+                                                                   sc.settings))
+            print(f"  torsion_bending = linear (the seed's model, same settings): {lin_wall * 1e3:8.2f} ms, "
+                  f"{lin.stats['steps']} steps; vs the coupled tight run: {deviation(lin, tight, sc.model)}")
         label_of = lambda st: f"step={st.step:g}" if fixed else f"rtol={st.rtol:g}"  # noqa: E731
         print(f"  tight    {label_of(tight_settings)}: {tight_wall * 1e3:8.2f} ms, {tight.stats['steps']} steps, "
               f"{tight.stats['rhs_evaluations']} rhs evaluations")

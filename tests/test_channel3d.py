@@ -1,7 +1,9 @@
 """The channel beam in 3D prescribed motion (validation.md V3) against independent Exudyn models.
 
 References (validation/README.md): a geometrically exact 3D beam (e3 = 0) and a chain of rigid
-segments with the mass offset from the spring axis (e3 = 0.0185 m), both converged.
+segments with the mass offset from the spring axis (e3 = 0.0185 m), both converged. The built-in
+runs with the second-order torsion-bending coupling (the default, docs/derivation.md section 13);
+the tests marked "linear" switch it off to show what a model linear in q misses.
 """
 import tomllib
 from pathlib import Path
@@ -16,9 +18,10 @@ REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"
 COLUMNS = ("tip_u1", "tip_u2", "tip_u3", "tip_theta1")
 
 
-def channel(e3: float, **beam):
+def channel(e3: float, torsion_bending: str = "second_order", **beam):
     raw = tomllib.loads(builtin_text("channel3d"))
     raw["beam"].update(eccentricity=[0.0, e3], **beam)
+    raw["model"] = {"torsion_bending": torsion_bending}
     sc = parse(raw)
     return sc.model, simulate(sc.model, sc.t_end, 0.05, settings=sc.settings)
 
@@ -45,7 +48,7 @@ def test_symmetric_section_twists_only_by_its_rotatory_inertia():
     against the motion, so the twist is the static one of a distributed torque -T0:
     theta1(L) = -T0 L^2 / (2 G K'). The estimate leaves out the (linear) coupling of the twist with the
     bending slopes through the rotatory inertia (K_Gamma and gyroscopic terms): measured 11 % of peak."""
-    model, r = channel(0.0)
+    model, r = channel(0.0, "linear")
     beam, kin = model.beam, model.motion.kinematics(r.t)
     J = np.array(beam.section_inertia)
     T0 = J[0] * kin.omega_dot[:, 0] + (J[2] - J[1]) * kin.omega[:, 1] * kin.omega[:, 2]
@@ -54,45 +57,37 @@ def test_symmetric_section_twists_only_by_its_rotatory_inertia():
     assert np.corrcoef(r.tip[:, 3], static)[0, 1] > 0.99
 
 
-def test_bending_matches_geometrically_exact_beam():
-    """e3 = 0: in-plane bending and axial displacement within the 2 % bar (measured 0.6 % and 1.8 %)."""
-    _, r = channel(0.0)
-    err = errors_of_peak(r, reference("channel3d_e0"))
-    assert err["tip_u2"] < 0.02 and err["tip_u1"] < 0.02
+@pytest.mark.parametrize("e3, name, bar", [(0.0, "channel3d_e0", 0.01), (0.0185, "channel3d_e3", 0.02)])
+def test_channel_matches_the_nonlinear_references(e3, name, bar):
+    """The built-in settings, every tip output within the bar of the reference's peak. Measured:
+    e3 = 0 (geometrically exact beam): u 0.19-0.32 %, theta1 0.78 % (its twist, 0.024 rad, is all
+    second order); e3 = 0.0185 m (segment chain): u 0.41-0.74 %, theta1 1.8 % (1.37 % converged)."""
+    _, r = channel(e3)
+    err = errors_of_peak(r, reference(name))
+    assert max(err.values()) < bar, err
 
 
-def test_reference_twist_is_the_second_order_bending_torsion_coupling():
-    """The geometrically exact beam twists although e = 0: E (I2 - I3) u2'' u3'' is a torque per length of
-    second degree in the deflection, outside every model linear in q. Its static effect computed from
-    flexbeam's own bending history, theta1(L) = int_0^L T(x) / (G K') dx with T(x) = int_x^L E (I2 - I3) u2'' u3'',
-    = E (I2 - I3) / (G K') int_0^L x u2'' u3'' dx (the run.json diagnostic neglected_second_order_twist_rad),
-    must reproduce the reference's twist (measured: within 6 % of its peak, correlation 0.9998)."""
-    model, r = channel(0.0)
+def test_linear_model_misses_the_twist_of_the_symmetric_channel():
+    """With the coupling off (a model linear in q, as the seed's) the e3 = 0 channel does not twist
+    (2e-5 rad of rotatory-inertia twist against the reference's 0.024 rad), and u3 is 2.8 % off.
+    The neglected torque E (I2 - I3) u2'' u3'', applied statically to that run's bending history
+    (the run.json diagnostic neglected_second_order_twist_rad), reproduces the reference's twist
+    within 6 % of its peak: the coupling is what was missing."""
+    model, r = channel(0.0, "linear")
     ref = reference("channel3d_e0")
-    estimate = model.second_order_twist(r.q)
-    got = np.interp(ref["t"], r.t, estimate)
-    assert np.abs(got - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
-
-
-def test_eccentric_channel_against_rigid_segment_chain():
-    """e3 = 0.0185 m: the twist-bending coupling of the eccentricity. flexbeam's (linear) twist plus the
-    second-order twist of the previous test reproduces the segment chain's twist within 5 % of its peak
-    (measured 1.9 %; flexbeam's linear twist alone is 17.7 % off), and u2 is within the 2 % bar."""
-    model, r = channel(0.0185)
-    ref = reference("channel3d_e3")
     err = errors_of_peak(r, ref)
-    assert err["tip_u2"] < 0.02
-    total = np.interp(ref["t"], r.t, r.tip[:, 3] + model.second_order_twist(r.q))
-    assert np.abs(total - ref["tip_theta1"]).max() < 0.05 * np.abs(ref["tip_theta1"]).max()
+    assert err["tip_u3"] > 0.02 and err["tip_theta1"] > 0.99
+    estimate = np.interp(ref["t"], r.t, model.second_order_twist(r.q))
+    assert np.abs(estimate - ref["tip_theta1"]).max() < 0.1 * np.abs(ref["tip_theta1"]).max()
 
 
 @pytest.mark.parametrize("e3, name", [(0.0, "channel3d_e0_iso"), (0.0185, "channel3d_e3_iso")])
 def test_channel_with_equal_area_moments(e3, name):
-    """I3 = I2: the second-order coupling E (I2 - I3) u2'' u3'' vanishes, and the linear model must agree
-    with the nonlinear references on everything, the eccentric twist included (measured: u 0.2-0.4 %,
+    """I3 = I2: the coupling's E (I3 - I2) terms vanish, and even the linear model must agree with the
+    nonlinear references on everything, the eccentric twist included (measured: u 0.2-0.4 %,
     theta1 1.1 % of peak). With e3 = 0 what twist remains in the reference (2e-4 rad) is of higher order
     and 0.2 % of the eccentric case's twist."""
-    model, r = channel(e3, I3=4.8746e-9)
+    model, r = channel(e3, "linear", I3=4.8746e-9)
     ref = reference(name)
     err = errors_of_peak(r, ref)
     assert max(err["tip_u1"], err["tip_u2"], err["tip_u3"]) < 0.02

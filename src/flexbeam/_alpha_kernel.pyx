@@ -9,6 +9,14 @@ K = K0 + sum_m c_gm K_m, f = sum_m c_gm f_m, and S = (1 - am) M + (1 - af) gamma
     S a_{n+1} = f - K [d + (1 - af)(h v + h^2 (1/2 - beta) a)] - C [v + (1 - af) h (1 - gamma) a] - am M a
 
 and updates d_{n+1} = d + h v + h^2 [(1/2 - beta) a + beta a_{n+1}], v_{n+1} = v + h [(1 - gamma) a + gamma a_{n+1}].
+
+With the second-order torsion-bending coupling (docs/derivation.md section 13) the equation gains
+the force f3(x_w) of the displacement x_w = x + (1 - af) beta h^2 a_{n+1} at which K acts, where
+x = d + (1 - af)(h v + h^2 (1/2 - beta) a); per step a chord (modified Newton) iteration on
+a_{n+1}, from the last acceleration extrapolated, with the matrix S + (1 - af) beta h^2 K3(x_w)
+kept over the steps and formed and factored again only when an iteration contracts the change
+of a_{n+1} by less than a factor 10. f3 and K3 are contractions of W (nt, nb, nc) with the family vectors
+t = At x_w, b = Ab x_w, c = Ac x_w (flexbeam.torsion_bending).
 BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
 """
 from libc.math cimport isfinite
@@ -19,25 +27,155 @@ from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
 import numpy as np
 
 
+cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
+                    const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab, const double[:, ::1] Ac,
+                    const double[::1] x, double[::1] t, double[::1] b, double[::1] c, double[::1] Tk,
+                    double[::1] Bk, double[::1] Ck, double[::1] ft, double[::1] fb, double[::1] fc,
+                    double[::1] force) noexcept nogil:
+    """force = dV/dq at x (flexbeam.torsion_bending): the family vectors t, b, c of x, their values
+    Tk, Bk, Ck at the Gauss points, the family gradients ft, fb, fc, then force = At^T ft + Ab^T fb + Ac^T fc."""
+    cdef Py_ssize_t i, j, k, n = x.shape[0], nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0]
+    cdef double w, tb, gt, gb, gc
+    for i in range(nt):
+        w = 0.0
+        for j in range(n):
+            w = w + At[i, j] * x[j]
+        t[i], ft[i] = w, 0.0
+    for i in range(nl):
+        w = tb = 0.0
+        for j in range(n):
+            w = w + Ab[i, j] * x[j]
+            tb = tb + Ac[i, j] * x[j]
+        b[i], c[i], fb[i], fc[i] = w, tb, 0.0, 0.0
+    for i in range(nt):  # V3 = W:(t, b, c)
+        for j in range(nl):
+            tb = t[i] * b[j]
+            w = 0.0
+            for k in range(nl):
+                w = w + W[i, j, k] * c[k]
+                fc[k] = fc[k] + W[i, j, k] * tb
+            ft[i] = ft[i] + w * b[j]
+            fb[j] = fb[j] + w * t[i]
+    for k in range(nx):  # V4 = sum_k w4 T^2 (C^2 - B^2)
+        gt = gb = gc = 0.0
+        for i in range(nt):
+            gt = gt + Pt[k, i] * t[i]
+        for i in range(nl):
+            gb = gb + Pl[k, i] * b[i]
+            gc = gc + Pl[k, i] * c[i]
+        Tk[k], Bk[k], Ck[k] = gt, gb, gc
+        w = 2.0 * w4[k] * gt
+        gt, gb, gc = w * (gc * gc - gb * gb), -w * gt * gb, w * gt * gc
+        for i in range(nt):
+            ft[i] = ft[i] + Pt[k, i] * gt
+        for i in range(nl):
+            fb[i] = fb[i] + Pl[k, i] * gb
+            fc[i] = fc[i] + Pl[k, i] * gc
+    for j in range(n):
+        w = 0.0
+        for i in range(nt):
+            w = w + At[i, j] * ft[i]
+        for i in range(nl):
+            w = w + Ab[i, j] * fb[i] + Ac[i, j] * fc[i]
+        force[j] = w
+
+
+cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
+                            const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab,
+                            const double[:, ::1] Ac, const double[::1] t, const double[::1] b, const double[::1] c,
+                            const double[::1] Tk, const double[::1] Bk, const double[::1] Ck, double scale,
+                            double[:, ::1] Xtt, double[:, ::1] Xll, double[:, ::1] Xtb, double[:, ::1] Xtc,
+                            double[:, ::1] Xbc, double[:, ::1] G, double[::1, :] J) noexcept nogil:
+    """J += scale d2V/dq2 from the family blocks (flexbeam.torsion_bending) of the state that
+    `_coupling` last evaluated (t, b, c, Tk, Bk, Ck)."""
+    cdef Py_ssize_t i, j, k, nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0]
+    cdef double w, wtt, wll, wtb, wtc
+    Xtt[:, :] = 0.0
+    Xll[:, :] = 0.0
+    Xtb[:, :] = 0.0
+    Xtc[:, :] = 0.0
+    Xbc[:, :] = 0.0
+    for i in range(nt):
+        for j in range(nl):
+            for k in range(nl):
+                w = W[i, j, k]
+                Xtb[i, j] = Xtb[i, j] + w * c[k]
+                Xtc[i, k] = Xtc[i, k] + w * b[j]
+                Xbc[j, k] = Xbc[j, k] + w * t[i]
+    for k in range(nx):
+        wtt = 2.0 * w4[k] * (Ck[k] * Ck[k] - Bk[k] * Bk[k])
+        wll = 2.0 * w4[k] * Tk[k] * Tk[k]
+        wtb, wtc = -4.0 * w4[k] * Tk[k] * Bk[k], 4.0 * w4[k] * Tk[k] * Ck[k]
+        for i in range(nt):
+            for j in range(nt):
+                Xtt[i, j] = Xtt[i, j] + Pt[k, i] * Pt[k, j] * wtt
+            for j in range(nl):
+                Xtb[i, j] = Xtb[i, j] + Pt[k, i] * Pl[k, j] * wtb
+                Xtc[i, j] = Xtc[i, j] + Pt[k, i] * Pl[k, j] * wtc
+        for i in range(nl):
+            for j in range(nl):
+                Xll[i, j] = Xll[i, j] + Pl[k, i] * Pl[k, j] * wll
+    _add_pair(At, Xtb, Ab, scale, G, J)
+    _add_pair(At, Xtc, Ac, scale, G, J)
+    _add_pair(Ab, Xbc, Ac, scale, G, J)
+    _add_pair(At, Xtt, At, 0.5 * scale, G, J)  # symmetric blocks: _add_pair adds them twice
+    _add_pair(Ab, Xll, Ab, -0.5 * scale, G, J)
+    _add_pair(Ac, Xll, Ac, 0.5 * scale, G, J)
+
+
+cdef void _add_pair(const double[:, ::1] P, const double[:, ::1] X, const double[:, ::1] Q, double scale,
+                    double[:, ::1] G, double[::1, :] J) noexcept nogil:
+    """J += scale (P^T X Q + Q^T X^T P), with G (len(X), n) as work space."""
+    cdef Py_ssize_t i, j, k, n = J.shape[0], p = X.shape[0], r = X.shape[1]
+    cdef double w
+    for i in range(p):
+        for j in range(n):
+            w = 0.0
+            for k in range(r):
+                w = w + X[i, k] * Q[k, j]
+            G[i, j] = w
+    for i in range(n):
+        for j in range(n):
+            w = 0.0
+            for k in range(p):
+                w = w + P[k, i] * G[k, j]
+            J[i, j] = J[i, j] + scale * w
+            J[j, i] = J[j, i] + scale * w
+
+
 def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::1] Cs, const double[:, ::1] K0,
           const double[:, :, ::1] Ks, const double[:, ::1] Fs, const double[:, ::1] omega, const double[:, ::1] feat,
           const long[::1] group, const double[::1] h, double am, double af, double gamma, double beta,
-          double[:, ::1] out):
+          double[:, ::1] out, const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
+          const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab, const double[:, ::1] Ac,
+          double newton_tol, int newton_max):
     """Advance the state out[0] to out[1], ..., out[len(h)].
 
     M, D0, K0: (n, n); Cs: (3, n, n); Ks: (m, n, n); Fs: (m, n) (MotionEquations). omega: (U, 3),
     feat: (U, m): the motion of U distinct steps, step k using row group[k]. out: rows (d, v, a),
-    length 3n. Returns the number of steps done: fewer than len(h) when the state became non-finite
-    (the first non-finite row is then the last one written).
+    length 3n. W, Pt, Pl, w4, At, Ab, Ac: the torsion-bending coupling (W of shape (0, 0, 0) for none); Newton
+    ends when max |change of a| <= newton_tol max |a|, within newton_max iterations.
+    Returns the number of steps done: fewer than len(h) when the state became non-finite (the
+    first non-finite row is then the last one written); -(k + 1) when Newton's method did not
+    converge in step k (out[k] is then the last row computed).
     """
     cdef int n = M.shape[0], nn = n * n, nf = Ks.shape[0], info = 0, one = 1
     cdef Py_ssize_t k, i, j, m, g, last = -1
     cdef double hk, last_h = -1.0, c1, c2, c3, c4, c5, a_new, w
     cdef double[:, ::1] C = np.empty((n, n)), K = np.empty((n, n))
-    cdef double[::1, :] S = np.empty((n, n), order="F")
+    cdef double[::1, :] S = np.empty((n, n), order="F"), S0 = np.empty((n, n), order="F"), J = np.empty((n, n), order="F")
     cdef int[::1] pivots = np.empty(n, dtype=np.intc)
     cdef double[::1] f = np.empty(n), r = np.empty(n), x = np.empty(n), y = np.empty(n), z = np.empty(n)
     cdef char trans_n = b"N"
+    cdef bint coupled = W.shape[0] > 0
+    cdef Py_ssize_t nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0], it
+    cdef double[::1] t3 = np.empty(nt), b3 = np.empty(nl), c3v = np.empty(nl), ft = np.empty(nt), fb = np.empty(nl)
+    cdef double[::1] fc = np.empty(nl), f3 = np.empty(n), xw = np.empty(n), acc = np.empty(n), res = np.empty(n)
+    cdef double[::1] Tk = np.empty(nx), Bk = np.empty(nx), Ck = np.empty(nx)
+    cdef double[:, ::1] Xtt = np.empty((nt, nt)), Xll = np.empty((nl, nl)), Xtb = np.empty((nt, nl))
+    cdef double[:, ::1] Xtc = np.empty((nt, nl)), Xbc = np.empty((nl, nl)), G = np.empty((max(nt, nl), n))
+    cdef double change, size, last_change
+    cdef bint refactor = True
     for k in range(h.shape[0]):
         g, hk = group[k], h[k]
         if g != last or hk != last_h:
@@ -59,7 +197,10 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             for i in range(n):
                 for j in range(n):
                     S[i, j] = c1 * M[i, j] + c2 * C[i, j] + c3 * K[i, j]
-            dgetrf(&n, &n, &S[0, 0], &n, &pivots[0], &info)
+            if coupled:  # kept unfactored: the Newton matrix adds K3 to it
+                memcpy(&S0[0, 0], &S[0, 0], nn * sizeof(double))
+            else:
+                dgetrf(&n, &n, &S[0, 0], &n, &pivots[0], &info)
             last, last_h = g, hk
         c4, c5 = (1.0 - af) * hk, (1.0 - af) * hk * hk * (0.5 - beta)
         for j in range(n):
@@ -72,7 +213,48 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             for j in range(n):
                 w = w + K[i, j] * x[j] + C[i, j] * y[j] + M[i, j] * z[j]
             r[i] = r[i] - w
-        dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
+        if coupled:
+            for j in range(n):  # first iterate: the last acceleration, extrapolated linearly
+                acc[j] = out[k, 2 * n + j]
+                if k > 0:
+                    acc[j] = acc[j] + hk / h[k - 1] * (acc[j] - out[k - 1, 2 * n + j])
+            last_change = -1.0
+            for it in range(newton_max):
+                for j in range(n):
+                    xw[j] = x[j] + c3 * acc[j]
+                _coupling(W, Pt, Pl, w4, At, Ab, Ac, xw, t3, b3, c3v, Tk, Bk, Ck, ft, fb, fc, f3)
+                for i in range(n):  # residual S a + f3(x_w) - r
+                    w = f3[i] - r[i]
+                    for j in range(n):
+                        w = w + S0[i, j] * acc[j]
+                    res[i] = w
+                if refactor:  # J = S + c3 K3(x_w)
+                    memcpy(&J[0, 0], &S0[0, 0], nn * sizeof(double))
+                    _coupling_tangent(W, Pt, Pl, w4, At, Ab, Ac, t3, b3, c3v, Tk, Bk, Ck, c3, Xtt, Xll, Xtb, Xtc,
+                                      Xbc, G, J)
+                    dgetrf(&n, &n, &J[0, 0], &n, &pivots[0], &info)
+                    refactor = False
+                dgetrs(&trans_n, &n, &one, &J[0, 0], &n, &pivots[0], &res[0], &n, &info)
+                change, size = 0.0, 0.0
+                for j in range(n):
+                    acc[j] = acc[j] - res[j]
+                    if res[j] > change or -res[j] > change:
+                        change = res[j] if res[j] > 0 else -res[j]
+                    if acc[j] > size or -acc[j] > size:
+                        size = acc[j] if acc[j] > 0 else -acc[j]
+                if not isfinite(change):
+                    break
+                if change <= newton_tol * size:
+                    break
+                if last_change >= 0.0 and change > 0.1 * last_change:
+                    refactor = True  # the chord contracts slowly: a new tangent
+                last_change = change
+            else:
+                return -(k + 1)
+            for j in range(n):
+                r[j] = acc[j]
+        else:
+            dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
         for i in range(n):
             a_new = r[i]
             out[k + 1, i] = (out[k, i] + hk * out[k, n + i]

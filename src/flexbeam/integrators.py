@@ -26,6 +26,7 @@ import numpy as np
 from ._alpha_kernel import march
 from .equations import MotionEquations
 from .motion import PrescribedMotion
+from .torsion_bending import TorsionBending
 
 
 @dataclass
@@ -111,22 +112,37 @@ def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
     return np.flatnonzero(new), (np.cumsum(new) - 1).astype(np.int_)
 
 
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float):
+NEWTON_TOL = 1e-8  # relative change of the accelerations that ends the Newton iteration (coupled runs)
+NEWTON_MAX = 25
+NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 2 + (np.zeros(0),) + (np.zeros((0, 0)),) * 3
+
+
+def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float,
+               coupling: TorsionBending | None = None):
     """Generalized-alpha on the given grid; returns (d, v, steps_done, message).
 
     The motion at t_n + (1 - alpha_f) h of every step is sampled at once; the compiled loop
-    `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps.
+    `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps, with a
+    Newton iteration per step when the torsion-bending coupling is on.
     """
     n = eqs.size
     am, af, gamma, beta = _alpha_parameters(rho_inf)
     h = np.diff(grid)
     omega, features = motion.features(np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
     C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
+    f3 = 0.0 if coupling is None else coupling.force(d0)[0]
     out = np.empty((len(grid), 3 * n))
-    out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0)])
+    out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
     first, group = _distinct(h, omega[1:], features[1:])
     arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
-    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out)
+    terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Pt, coupling.Pl, coupling.w4, coupling.At,
+                                                  coupling.Ab, coupling.Ac)
+    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out,
+                 *map(np.ascontiguousarray, terms), NEWTON_TOL, NEWTON_MAX)
+    if done < 0:
+        done = -done
+        return (out[:done, :n], out[:done, n : 2 * n], done - 1,
+                f"Newton iteration did not converge in the step from t = {grid[done - 1]:.6g} s")
     if done < len(h):
         return out[:done, :n], out[:done, n : 2 * n], done - 1, f"non-finite state after t = {grid[done - 1]:.6g} s"
     return out[:, :n], out[:, n : 2 * n], len(h), ""
@@ -194,10 +210,11 @@ def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Setti
                   steps, evaluations, h, err)
 
 
-def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
+def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
+                      coupling: TorsionBending | None = None) -> Solution:
     """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation."""
     def run(grid):
-        return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf) + (None,)
+        return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
 
     def finish(grid, d, v, nodes, status, message, steps, evaluations, h, err):
         return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
@@ -206,7 +223,8 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
 
 
 def _scipy_method(name: str):
-    def method(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings) -> Solution:
+    def method(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
+               coupling: TorsionBending | None = None) -> Solution:
         n = eqs.size
         Minv = np.linalg.inv(eqs.mass)
 
@@ -217,10 +235,15 @@ def _scipy_method(name: str):
 
         def rhs(t, y):
             C, K, f = parts(t)
-            return np.concatenate([y[n:], f - C @ y[n:] - K @ y[:n]])
+            a = f - C @ y[n:] - K @ y[:n]
+            if coupling is not None:
+                a -= Minv @ coupling.force(y[:n])[0]
+            return np.concatenate([y[n:], a])
 
         def jac(t, y):
             C, K, _ = parts(t)
+            if coupling is not None:
+                K = K + Minv @ coupling.force(y[:n])[1]
             return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
 
         from scipy.integrate import solve_ivp  # imported here: it costs 0.6 s of start-up to every run otherwise

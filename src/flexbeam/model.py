@@ -17,6 +17,7 @@ from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
+from .torsion_bending import TorsionBending
 from .tip_body import TipBody
 
 CONSTRAINT_METHODS = ("elimination", "baumgarte")
@@ -75,6 +76,7 @@ class Model:
     formulation: aigc | igc | nsd | linear (flexbeam.formulations);
     nonlinear_constraints: constraints nonlinear in q (u1(L) = 0 of a tip held to the base, AIGC), in q;
     strain: the NSD formulation's nonlinear axial strain energy, in q; else None;
+    torsion_bending: the second-order torsion-bending coupling (cubic strain energy), in q; else None;
     mass: the modal mass matrix in q (beam and tip body);
     constraint_method, baumgarte: how the constraints are solved (linear ones are eliminated whenever
         there are nonlinear terms; the nonlinear constraints then by "elimination" = index-3
@@ -97,6 +99,7 @@ class Model:
     formulation: str = "aigc"
     nonlinear_constraints: NonlinearConstraints | None = None
     strain: NonlinearStrain | None = None
+    torsion_bending: TorsionBending | None = None
     constraint_method: str = "elimination"
     baumgarte: tuple[float, float] = (10.0, 10.0)
     tip_held: bool = False
@@ -117,6 +120,7 @@ class Model:
         formulation: str = "aigc",
         damping: Damping | None = None,
         tip_body: TipBody | None = None,
+        torsion_bending: bool = False,
     ) -> "Model":
         form = FORMULATIONS[formulation]
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
@@ -133,7 +137,8 @@ class Model:
             full = replace(full, damping0=damping.matrix(full.mass, integrals.stiffness, Z0))
         Z = Z0 @ own_modes(basis, Z0, full.mass, integrals.stiffness) if form.modes_as_basis else Z0
         # linear constraints are eliminated with nonlinear terms, and IGC has none left (its basis satisfies them)
-        nonlinear_terms = nonlinear is not None or form.nonlinear_strain
+        coupling = TorsionBending.build(basis, beam) if torsion_bending and "theta1" in basis.slices else None
+        nonlinear_terms = nonlinear is not None or form.nonlinear_strain or coupling is not None
         if constraint_method == "elimination" or nonlinear_terms or form.modes_as_basis:
             eqs, transform = eliminate(full, Z)
         else:
@@ -148,7 +153,7 @@ class Model:
         strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
         return cls(beam, basis, motion, constraints, integrals, eqs, transform,
                    Station.at(basis, beam.length, form.foreshortening), frequencies, momenta, formulation, nonlinear,
-                   strain, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free", full.mass)
+                   strain, coupling, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free", full.mass)
 
     def base_momenta(self) -> Momenta:
         """The momentum tensors of the base equations in the integration coordinates eta (free base only):

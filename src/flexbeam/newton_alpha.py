@@ -16,6 +16,8 @@ Each step is a few dense array operations; the loop over steps is Python (these 
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .constraints import NonlinearConstraints
@@ -23,6 +25,7 @@ from .equations import MotionEquations
 from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
+from .torsion_bending import TorsionBending
 
 NEWTON_TOL = 1e-9  # relative change of eta'' that ends the iteration
 ROUNDOFF_TOL = 1e-6  # ... or below this one, once the changes stop falling (round-off of stiff axial terms)
@@ -33,7 +36,7 @@ def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray)
     return eqs.coefficients(*motion.features(t))
 
 
-def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
+def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
     """Fixed-grid run; returns (d, v, steps done, message, multipliers at the nodes)."""
     am, af, gamma, beta = _alpha_parameters(rho_inf)
     ca = (1.0 - af) / (1.0 - am)
@@ -51,8 +54,8 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
         """Residual pieces at node k for state (x, xd): linear force, NSD force and tangent, G, Phi, Phi' terms."""
         force = C[k] @ xd + K[k] @ x - f[k]
         tangent = K[k]
-        if strain is not None:
-            fnl, Knl = strain.force(x)
+        for term in forces:
+            fnl, Knl = term.force(x)
             force, tangent = force + fnl, tangent + Knl
         return force, tangent
 
@@ -73,7 +76,7 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
         h = grid[k + 1] - grid[k]
         if k in restart and k > 0:  # a load or motion law jumps here: accelerations from the right-limit equations
             j = restart[k]
-            force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + (0.0 if strain is None else strain.force(d[k])[0])
+            force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k])[0] for term in forces)
             if m:
                 G = constraint.gradient(d[k])
                 A = np.block([[M, G.T], [G, np.zeros((m, m))]])
@@ -126,11 +129,12 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, strain, baumgarte):
 
 
 def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
-                    constraint: NonlinearConstraints | None, strain: NonlinearStrain | None,
+                    constraint: NonlinearConstraints | None, forces: Sequence[NonlinearStrain | TorsionBending],
                     baumgarte: tuple[float, float] | None) -> Solution:
-    """Step doubling over `_run`; constraint and strain in the integration coordinates; baumgarte: (alpha, beta) or None."""
+    """Step doubling over `_run`; constraint and the nonlinear elastic forces in the integration coordinates;
+    baumgarte: (alpha, beta) or None."""
     def run(grid):
-        return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, strain, baumgarte)
+        return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, forces, baumgarte)
 
     def finish(grid, d, v, lam, status, message, steps, evaluations, h, err):
         return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)

@@ -44,6 +44,11 @@ class NonlinearStrain:
         """The terms of the coordinates `keep` only (the others being zero)."""
         return NonlinearStrain(self.A1[:, keep], self.D2[:, keep], self.D3[:, keep], self.wEA)
 
+    @property
+    def coupled(self) -> np.ndarray:
+        """(n,) non-zero where a coordinate's stretch takes part: the lateral ones drive them."""
+        return np.abs(self.A1).sum(axis=0)
+
     def force(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f_nl, its tangent): the axial elastic force beyond K0 q (N, generalized) and d f_nl / dq."""
         s2, s3 = self.D2 @ q, self.D3 @ q

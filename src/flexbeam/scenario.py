@@ -151,6 +151,7 @@ FREE_MOTION_KEYS = ("kind", "base_mass", "base_inertia", "root_position", "free_
                     "initial_velocity", "initial_tip_displacement", "initial_mode_amplitudes", "base_equations",
                     "torques", "forces", "gravity")
 LOAD_LAWS = ("constant", "pulse", "sine", "table")
+TORSION_BENDING = ("second_order", "linear")
 SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
                    "baumgarte_alpha", "baumgarte_beta")
 DEFAULT_SETTINGS = Settings()
@@ -323,6 +324,20 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
     return base, understood
 
 
+def _torsion_bending(r, model_t: dict, formulation: str, modes: dict, kind: str) -> str:
+    """model.torsion_bending: "second_order" (the cubic torsion-bending strain energy, docs/derivation.md
+    section 13) or "linear". Default: second_order for AIGC in prescribed motion with a twist family."""
+    available = formulation != "linear" and (modes["torsion"] or 0) > 0 and kind == "prescribed"
+    default = "second_order" if available and formulation == "aigc" else "linear"
+    value = r.choice(model_t, "torsion_bending", "model", TORSION_BENDING, default=default)
+    if value == "second_order" and not available:
+        why = ("model.formulation = 'linear' has linear kinematics" if formulation == "linear" else
+               "modes.torsion = 0 switches the twist off" if not modes["torsion"] else
+               "a free base does not have it in this version")
+        r.problems.append(f"model.torsion_bending = 'second_order' is not available here ({why}); expected 'linear'")
+    return value
+
+
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
@@ -343,7 +358,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
                for k in ("mass_proportional", "stiffness_proportional", "modal_ratio")}
     model_t = r.table(raw, "model", "model", required=False)
     output_t = r.table(raw, "output", "output", required=False)
-    r.unknown(model_t, ("formulation",), "model")
+    r.unknown(model_t, ("formulation", "torsion_bending"), "model")
     r.unknown(output_t, ("stations",), "output")
     formulation = r.choice(model_t, "formulation", "model", tuple(FORMULATIONS), default="aigc")
     beam_t = r.table(raw, "beam", "beam")
@@ -437,6 +452,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         motion = PrescribedMotion(tuple(steps), tuple(gravity), tuple(beam_loads))
         motion_understood = {"kind": kind, "chain": chain_understood, "gravity": gravity}
 
+    torsion_bending = _torsion_bending(r, model_t, formulation, modes, kind)
     if r.problems:
         raise ScenarioError(r.problems, label)
 
@@ -450,7 +466,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "ends": ends,
         "motion": motion_understood,
         "simulation": sim,
-        "model": {"formulation": formulation},
+        "model": {"formulation": formulation, "torsion_bending": torsion_bending},
         "output": {"stations": [float(x) for x in stations]},
         "damping": damping,
         "beam_loads": loads_understood,
@@ -469,6 +485,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         formulation=formulation,
         damping=Damping(**damping),
         tip_body=None if tip_body is None else TipBody(tip_body["mass"], tuple(tip_body["offset"]), tuple(tip_body["inertia"])),
+        torsion_bending=torsion_bending == "second_order",
     )
     if isinstance(motion, FreeBase):
         independent = model.basis.size - len(model.constraints.names)

@@ -107,18 +107,24 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     start = time.perf_counter()
     omega, features = model.motion.features(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
     zero = np.zeros(model.equations.size)
-    nonlinear, strain = model.nonlinear_constraints, model.strain
+    nonlinear = model.nonlinear_constraints
+    strain = None if model.strain is None else model.strain.map(model.transform)
+    coupling = None if model.torsion_bending is None else model.torsion_bending.map(model.transform)
     if nonlinear is not None:
         nonlinear = nonlinear.map(model.transform)
-    if strain is not None:
-        strain = strain.map(model.transform)
-    # the nonlinear terms drive the axial coordinates from the lateral ones: count them as excited
-    seed = zero.copy()
+    # the nonlinear terms drive coordinates from one another (axial from lateral, twist from bending):
+    # count the coordinates they couple as excited
+    seed = zero.copy() if strain is None else strain.coupled
     if nonlinear is not None:
-        seed += np.abs(nonlinear.c).sum(axis=0)
-    if strain is not None:
-        seed += np.abs(strain.A1).sum(axis=0)
+        seed = seed + np.abs(nonlinear.c).sum(axis=0)
     keep = model.equations.excited(omega, features, seed)
+    if coupling is not None:
+        extra = coupling.driven(np.isin(np.arange(len(zero)), keep))
+        if extra.any():
+            keep = model.equations.excited(omega, features, seed + extra)
+        else:  # fewer than two of twist, u2, u3 move (planar motion of a symmetric beam): its forces vanish
+            coupling = None
+    forces = [f.select(keep) for f in (strain, coupling) if f is not None]
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
         stations, scale = model.observed, _observe_scale(model)
@@ -128,20 +134,22 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
 
         settings = replace(settings, observe=observe)
-    if nonlinear is not None or strain is not None:
+    if nonlinear is not None or model.strain is not None:  # the Newton generalized-alpha of newton_alpha.py
         if method != "generalized_alpha":
-            raise ValueError(f"method {method!r} is not available with nonlinear constraints or strain; expected generalized_alpha")
+            raise ValueError(f"method {method!r} is not available with nonlinear constraints or the NSD strain; "
+                             "expected generalized_alpha")
         baum = model.baumgarte if model.constraint_method == "baumgarte" else None
         sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], replace(settings, confirm=True),
                               None if nonlinear is None else nonlinear.select(keep),
-                              None if strain is None else strain.select(keep), baum)
-    else:
-        sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings)
+                              forces, baum)
+    else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
+        coupling = None if coupling is None else coupling.select(keep)
+        sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings, coupling)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
     tip = model.tip.deformation(q)
     status, rows = _status(sol, tip, model.beam.length)
-    stats = _stats(model, method, sol, len(keep), wall)
+    stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": coupling is not None}
     return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats)
 
 

@@ -1,0 +1,133 @@
+"""The second-order torsion-bending coupling (docs/derivation.md section 13), checked independently:
+
+* against the strain energy of the exact section rotations C = R3(u2') R2(-u3') R1(theta1), whose
+  curvature vee(C^T dC/dx) is formed from the rotation matrices themselves (no expansion);
+* by finite differences of its own energy (force and tangent);
+* against the closed-form lateral-torsional buckling load of a cantilever under a tip force;
+* by integrating the same equations with SciPy's Radau beside the compiled generalized-alpha loop.
+"""
+import tomllib
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from flexbeam import simulate
+from flexbeam.beam import Beam
+from flexbeam.constraints import null_space_basis
+from flexbeam.integrators import Settings
+from flexbeam.model import Model
+from flexbeam.modes import ModalBasis, gauss_rule
+from flexbeam.motion import PrescribedMotion
+from flexbeam.scenario import builtin_text, parse
+from flexbeam.torsion_bending import TorsionBending
+
+
+def _rotation(axis, angle, derivative=False):
+    """R_axis(angle) (3, 3) per angle, or its derivative with respect to the angle."""
+    c, s = np.cos(angle), np.sin(angle)
+    if derivative:
+        c, s = -s, c
+    R = np.zeros(angle.shape + (3, 3))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R[..., i, i], R[..., j, j], R[..., i, j], R[..., j, i] = c, c, -s, s
+    if not derivative:
+        R[..., axis, axis] = 1.0
+    return R
+
+
+def _exact_energy(basis, beam, q):
+    """1/2 int (G K' k1^2 + E I2 k2^2 + E I3 k3^2) dx with k = vee(C^T C') of the exact rotations."""
+    rule = gauss_rule(basis.length, basis.lateral + 8)
+    x = rule.points
+    th = [basis.field("theta1", x) @ q, -basis.field("u3", x, 1) @ q, basis.field("u2", x, 1) @ q]
+    dth = [basis.field("theta1", x, 1) @ q, -basis.field("u3", x, 2) @ q, basis.field("u2", x, 2) @ q]
+    R = [_rotation(a, th[a]) for a in range(3)]
+    dR = [_rotation(a, th[a], derivative=True) * dth[a][:, None, None] for a in range(3)]
+    C = R[2] @ R[1] @ R[0]
+    dC = dR[2] @ R[1] @ R[0] + R[2] @ dR[1] @ R[0] + R[2] @ R[1] @ dR[0]
+    k = np.einsum("kji,kjl->kil", C, dC)
+    kappa = np.stack([k[:, 2, 1], k[:, 0, 2], k[:, 1, 0]], axis=1)
+    stiff = np.array([beam.torsional_stiffness, beam.youngs_modulus * beam.I2, beam.youngs_modulus * beam.I3])
+    return 0.5 * rule.weights @ (kappa**2 @ stiff)
+
+
+@pytest.fixture(scope="module")
+def channel():
+    sc = parse(tomllib.loads(builtin_text("channel3d")))
+    return sc.model
+
+
+def test_cubic_and_quartic_terms_match_the_exact_rotations(channel):
+    """Split the exact energy by its degree in the twist (central differences in a twist scale eps):
+    its odd part, linear in theta1, must be V3, and its part of second degree, less 1/2 G K' int theta1'^2,
+    must be V4. Both hold to O(lateral amplitude^2) relative: at slopes up to 0.19 measured 0.11 % (V3)
+    and 1 % (V4), falling by 4 at half the amplitude."""
+    basis, beam = channel.basis, channel.beam
+    rng = np.random.default_rng(3)
+    tw, lat = np.zeros(basis.size), np.zeros(basis.size)
+    tw[basis.slices["theta1"]] = rng.normal(size=basis.slices["theta1"].stop - basis.slices["theta1"].start)
+    for f in ("u2", "u3"):
+        lat[basis.slices[f]] = rng.normal(size=basis.slices[f].stop - basis.slices[f].start) * 0.05
+    coupling = TorsionBending.build(basis, beam)
+    K0 = channel.integrals.stiffness
+    errors = []
+    for scale in (1.0, 0.5):
+        q_l, eps = lat * scale, 1e-3
+        V = [_exact_energy(basis, beam, q_l + s * eps * tw) for s in (-1, 0, 1)]
+        odd = (V[2] - V[0]) / (2 * eps)  # d/d eps at 0: the theta1-linear part
+        even = (V[2] - 2 * V[1] + V[0]) / (2 * eps**2) - 0.5 * tw @ K0 @ tw  # second-degree part, V0 removed
+        v3 = (coupling.energy((q_l + tw)[None]) - coupling.energy((q_l - tw)[None]))[0] / 2  # odd in theta1
+        v4 = (coupling.energy((q_l + tw)[None]) + coupling.energy((q_l - tw)[None]))[0] / 2  # even (V4 only)
+        errors.append((abs(odd - v3) / abs(v3), abs(even - v4) / abs(v4)))
+    (e3a, e4a), (e3b, e4b) = errors
+    assert e3a < 0.003 and e4a < 0.02
+    assert e3b < 0.3 * e3a and e4b < 0.3 * e4a  # the difference is of higher degree in the amplitude
+
+
+def test_force_and_tangent_are_the_derivatives_of_the_energy(channel):
+    coupling = TorsionBending.build(channel.basis, channel.beam).map(null_space_basis(channel.basis, channel.constraints))
+    n = coupling.At.shape[1]
+    q = np.random.default_rng(1).normal(size=n) * 0.01
+    f, K = coupling.force(q)
+    h = 1e-6
+    grad = np.array([(coupling.energy((q + h * e)[None]) - coupling.energy((q - h * e)[None]))[0] / (2 * h) for e in np.eye(n)])
+    hess = np.array([(coupling.force(q + h * e)[0] - coupling.force(q - h * e)[0]) / (2 * h) for e in np.eye(n)])
+    assert np.abs(grad - f).max() < 1e-7 * np.abs(f).max()
+    assert np.abs(hess - K).max() < 1e-7 * np.abs(K).max()
+    assert np.allclose(K, K.T)
+
+
+def test_lateral_torsional_buckling_of_a_cantilever():
+    """A cantilever with I3 >> I2 under a tip force P along a2 at the centroid buckles sideways at
+    P_cr = 4.0126 sqrt(E I2 G K') / L^2 (Timoshenko & Gere, Theory of Elastic Stability, 6.3).
+    Here the tangent stiffness K0 + K(P q1) of the linear pre-buckling state P q1 turns singular.
+    Measured 2e-5 (the constant's own precision); without the G K' term of V3 it is 2e-3 off."""
+    L = 2.0
+    beam = Beam(length=L, mass_per_length=1.0, area=1e-3, youngs_modulus=2e11, shear_modulus=8e10,
+                I2=1e-8, I3=1e-4, torsion_constant=2e-8)
+    basis = ModalBasis(L, 1, 10, 8)
+    model = Model.build(beam, basis, PrescribedMotion(()), torsion_bending=True)
+    Z = null_space_basis(basis, model.constraints)
+    K0 = Z.T @ model.integrals.stiffness @ Z
+    coupling = model.torsion_bending.map(Z)
+    q1 = np.linalg.solve(K0, Z.T @ model.tip.U2)  # static response to a unit tip force along a2
+
+    def lowest(P):
+        return np.linalg.eigvalsh(K0 + coupling.force(P * q1)[1])[0]
+
+    expected = 4.0126 * np.sqrt(beam.youngs_modulus * beam.I2 * beam.torsional_stiffness) / L**2
+    P_cr = brentq(lowest, 0.5 * expected, 1.5 * expected, xtol=1e-6 * expected)
+    assert abs(P_cr / expected - 1) < 5e-4
+    assert lowest(0.5 * expected) > 0 and lowest(1.5 * expected) < 0
+
+
+def test_compiled_loop_agrees_with_radau(channel):
+    """The same equations (with the coupling) by two integrators: generalized-alpha's compiled Newton
+    loop (its own arrays and contractions) and SciPy's Radau on the Python force, both converged,
+    agree far below the 1 % bar on the channel's tip (measured 1e-4 of peak, the twist)."""
+    alpha = simulate(channel, 8.0, 0.05, settings=Settings(rtol=1e-4))
+    radau = simulate(channel, 8.0, 0.05, "Radau", settings=Settings(rtol=1e-6, atol=1e-8))
+    assert alpha.status == radau.status == "completed"
+    peak = np.abs(radau.tip).max(axis=0)
+    assert (np.abs(alpha.tip - radau.tip).max(axis=0) / peak).max() < 1e-3
