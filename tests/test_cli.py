@@ -57,6 +57,11 @@ BAD = [
     ("t_end = 20.0", "t_end = 20.0\nstep = 25.0", "simulation.step must be <= t_end"),
     ("t_end = 20.0", 't_end = 20.0\nmethod = "Euler"', "simulation.method must be one of"),
     ('law = "spinup"', 'law = "table"\ntimes = [0.0, 10.0]\nvalues = [0.0, 1.0]', "must cover [0, t_end]"),
+    ("[simulation]", '[model]\ntorsion_bending = "cubic"\n[simulation]', "model.torsion_bending must be one of: second_order, linear"),
+    ("[simulation]", '[model]\nformulation = "linear"\ntorsion_bending = "second_order"\n[simulation]',
+     "model.torsion_bending = 'second_order' is not available here (model.formulation = 'linear' has linear kinematics)"),
+    ("torsion = 3", 'torsion = 0\n[model]\ntorsion_bending = "second_order"',
+     "model.torsion_bending = 'second_order' is not available here (modes.torsion = 0 switches the twist off)"),
 ]
 
 
@@ -135,6 +140,8 @@ FREE_BAD = [
     ("end = 5.0                # s", "end = 0.0", "end must be > start"),
     ('law = "pulse"', 'law = "spinup"', "motion.torques[0].law must be one of: constant, pulse, sine, table"),
     ('kind = "free"', 'kind = "free"\nchain = []', "motion.chain is not a known key"),
+    ("[simulation]", '[model]\ntorsion_bending = "second_order"\n[simulation]',
+     "model.torsion_bending = 'second_order' is not available here (a free base does not have it in this version)"),
 ]
 
 

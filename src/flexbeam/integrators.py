@@ -112,7 +112,7 @@ def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
     return np.flatnonzero(new), (np.cumsum(new) - 1).astype(np.int_)
 
 
-NEWTON_TOL = 1e-8  # relative change of the accelerations that ends the Newton iteration (coupled runs)
+NEWTON_TOL = 1e-6  # relative change of the accelerations that ends the Newton iteration (coupled runs)
 NEWTON_MAX = 25
 NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 2 + (np.zeros(0),) + (np.zeros((0, 0)),) * 3
 

@@ -68,9 +68,13 @@ class TorsionBending:
         E_d = beam.youngs_modulus * (beam.I3 - beam.I2)
         W = (np.einsum("k,ka,kb,kc->abc", w * beam.torsional_stiffness, t1, l2, l1)
              + np.einsum("k,ka,kb,kc->abc", w * E_d, t0, l2, l2))
+        # V4 is summed at the points of a rule with 8 points per segment: exact to 1e-11 for these
+        # products of four modes (tests/test_torsion_bending.py), at half the points
+        r4 = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4, points_per_segment=8)
         rows = np.eye(basis.size)
         sl = basis.slices
-        return cls(W, t0, l2, 0.5 * w * E_d, rows[sl["theta1"]], rows[sl["u2"]], rows[sl["u3"]])
+        return cls(W, twist.evaluate(r4.points), lateral.evaluate(r4.points, 2), 0.5 * r4.weights * E_d,
+                   rows[sl["theta1"]], rows[sl["u2"]], rows[sl["u3"]])
 
     def map(self, Z: np.ndarray) -> "TorsionBending":
         """In coordinates eta with q = Z eta."""
