@@ -132,21 +132,3 @@ def test_compiled_loop_agrees_with_radau(channel):
     peak = np.abs(radau.tip).max(axis=0)
     assert (np.abs(alpha.tip - radau.tip).max(axis=0) / peak).max() < 1e-3
 
-
-@pytest.mark.parametrize("lateral, torsion", [(4, 3), (10, 8)])
-def test_quartic_term_rule_is_exact(lateral, torsion):
-    """V4 is summed on a rule with 8 points per segment: it must equal the 16-point rule's sum
-    (exact to round-off for these products) to 1e-9 of its positive part."""
-    beam = Beam(length=8.0, mass_per_length=0.2, area=7e-5, youngs_modulus=6.9e10, shear_modulus=2.65e10,
-                I2=4.9e-9, I3=8.2e-9, torsion_constant=2.4e-11)
-    basis = ModalBasis(8.0, 1, lateral, torsion)
-    coupling = TorsionBending.build(basis, beam)
-    rule = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4)
-    tw, la = basis.family("theta1"), basis.family("u2")
-    rng = np.random.default_rng(5)
-    t, b, c = rng.normal(size=tw.size), rng.normal(size=la.size), rng.normal(size=la.size)
-    T, B, C = tw.evaluate(rule.points) @ t, la.evaluate(rule.points, 2) @ b, la.evaluate(rule.points, 2) @ c
-    scale = 0.5 * beam.youngs_modulus * (beam.I3 - beam.I2) * rule.weights
-    exact, positive = scale @ (T**2 * (C**2 - B**2)), scale @ (T**2 * (C**2 + B**2))
-    T8, B8, C8 = coupling.Pt @ t, coupling.Pl @ b, coupling.Pl @ c
-    assert abs(coupling.w4 @ (T8**2 * (C8**2 - B8**2)) - exact) < 1e-9 * positive

@@ -15,8 +15,10 @@ the force f3(x_w) of the displacement x_w = x + (1 - af) beta h^2 a_{n+1} at whi
 x = d + (1 - af)(h v + h^2 (1/2 - beta) a); per step a chord (modified Newton) iteration on
 a_{n+1}, from the last acceleration extrapolated, with the matrix S + (1 - af) beta h^2 K3(x_w)
 kept over the steps and formed and factored again only when an iteration contracts the change
-of a_{n+1} by less than a factor 10. f3 and K3 are contractions of W (nt, nb, nc) with the family vectors
-t = At x_w, b = Ab x_w, c = Ac x_w (flexbeam.torsion_bending).
+of a_{n+1} by less than a factor 10; converged when the change, or the error it leaves at the
+observed contraction rate, is within the tolerance. f3 and K3 are contractions of W (nt, nl, nl)
+and Q4 with the family vectors t = At x_w, b = Ab x_w, c = Ac x_w and their pair products
+(flexbeam.torsion_bending).
 BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
 """
 from libc.math cimport isfinite
@@ -27,15 +29,16 @@ from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
 import numpy as np
 
 
-cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
-                    const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab, const double[:, ::1] Ac,
-                    const double[::1] x, double[::1] t, double[::1] b, double[::1] c, double[::1] Tk,
-                    double[::1] Bk, double[::1] Ck, double[::1] ft, double[::1] fb, double[::1] fc,
-                    double[::1] force) noexcept nogil:
-    """force = dV/dq at x (flexbeam.torsion_bending): the family vectors t, b, c of x, their values
-    Tk, Bk, Ck at the Gauss points, the family gradients ft, fb, fc, then force = At^T ft + Ab^T fb + Ac^T fc."""
-    cdef Py_ssize_t i, j, k, n = x.shape[0], nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0]
-    cdef double w, tb, gt, gb, gc
+cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Q4, const double[:, ::1] At,
+                    const double[:, ::1] Ab, const double[:, ::1] Ac, const double[::1] x, double[::1] t,
+                    double[::1] b, double[::1] c, double[::1] mt, double[::1] d, double[::1] gt, double[::1] gl,
+                    double[::1] ft, double[::1] fb, double[::1] fc, double[::1] force) noexcept nogil:
+    """force = dV/dq at x (flexbeam.torsion_bending): the family vectors t, b, c of x; for V4 the pair
+    products mt = t_i t_j and d = c_i c_j - b_i b_j (i <= j, numpy.triu_indices order) and
+    gt = Q4 d, gl = Q4^T mt; the family gradients ft, fb, fc; then force = At^T ft + Ab^T fb + Ac^T fc."""
+    cdef Py_ssize_t i, j, k, p, r, n = x.shape[0], nt = W.shape[0], nl = W.shape[1]
+    cdef Py_ssize_t npt = Q4.shape[0], npl = Q4.shape[1]
+    cdef double w, tb
     for i in range(nt):
         w = 0.0
         for j in range(n):
@@ -56,21 +59,36 @@ cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Pt, const do
                 fc[k] = fc[k] + W[i, j, k] * tb
             ft[i] = ft[i] + w * b[j]
             fb[j] = fb[j] + w * t[i]
-    for k in range(nx):  # V4 = sum_k w4 T^2 (C^2 - B^2)
-        gt = gb = gc = 0.0
-        for i in range(nt):
-            gt = gt + Pt[k, i] * t[i]
-        for i in range(nl):
-            gb = gb + Pl[k, i] * b[i]
-            gc = gc + Pl[k, i] * c[i]
-        Tk[k], Bk[k], Ck[k] = gt, gb, gc
-        w = 2.0 * w4[k] * gt
-        gt, gb, gc = w * (gc * gc - gb * gb), -w * gt * gb, w * gt * gc
-        for i in range(nt):
-            ft[i] = ft[i] + Pt[k, i] * gt
-        for i in range(nl):
-            fb[i] = fb[i] + Pl[k, i] * gb
-            fc[i] = fc[i] + Pl[k, i] * gc
+    p = 0  # V4 = mt . Q4 d
+    for i in range(nt):
+        for j in range(i, nt):
+            mt[p] = t[i] * t[j]
+            p += 1
+    r = 0
+    for i in range(nl):
+        for j in range(i, nl):
+            d[r], gl[r] = c[i] * c[j] - b[i] * b[j], 0.0
+            r += 1
+    for p in range(npt):
+        w = 0.0
+        for r in range(npl):
+            w = w + Q4[p, r] * d[r]
+            gl[r] = gl[r] + Q4[p, r] * mt[p]
+        gt[p] = w
+    p = 0
+    for i in range(nt):
+        for j in range(i, nt):
+            ft[i] = ft[i] + gt[p] * t[j]
+            ft[j] = ft[j] + gt[p] * t[i]
+            p += 1
+    r = 0
+    for i in range(nl):
+        for j in range(i, nl):
+            fb[i] = fb[i] - gl[r] * b[j]  # one statement per entry: i = j adds twice
+            fb[j] = fb[j] - gl[r] * b[i]
+            fc[i] = fc[i] + gl[r] * c[j]
+            fc[j] = fc[j] + gl[r] * c[i]
+            r += 1
     for j in range(n):
         w = 0.0
         for i in range(nt):
@@ -80,41 +98,52 @@ cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Pt, const do
         force[j] = w
 
 
-cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
-                            const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab,
-                            const double[:, ::1] Ac, const double[::1] t, const double[::1] b, const double[::1] c,
-                            const double[::1] Tk, const double[::1] Bk, const double[::1] Ck, double scale,
-                            double[:, ::1] Xtt, double[:, ::1] Xll, double[:, ::1] Xtb, double[:, ::1] Xtc,
-                            double[:, ::1] Xbc, double[:, ::1] G, double[::1, :] J) noexcept nogil:
+cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Q4, const double[:, ::1] At,
+                            const double[:, ::1] Ab, const double[:, ::1] Ac, const double[::1] t,
+                            const double[::1] b, const double[::1] c, const double[::1] gt, const double[::1] gl,
+                            double scale, double[:, ::1] Xtt, double[:, ::1] Xll, double[:, ::1] Xtb,
+                            double[:, ::1] Xtc, double[:, ::1] Xbc, double[:, ::1] G, double[::1, :] J) noexcept nogil:
     """J += scale d2V/dq2 from the family blocks (flexbeam.torsion_bending) of the state that
-    `_coupling` last evaluated (t, b, c, Tk, Bk, Ck)."""
-    cdef Py_ssize_t i, j, k, nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0]
-    cdef double w, wtt, wll, wtb, wtc
+    `_coupling` last evaluated (t, b, c, gt, gl)."""
+    cdef Py_ssize_t i, j, k, l, m, p, r, nt = W.shape[0], nl = W.shape[1]
+    cdef double w
     Xtt[:, :] = 0.0
     Xll[:, :] = 0.0
     Xtb[:, :] = 0.0
     Xtc[:, :] = 0.0
     Xbc[:, :] = 0.0
-    for i in range(nt):
+    for i in range(nt):  # V3
         for j in range(nl):
             for k in range(nl):
                 w = W[i, j, k]
                 Xtb[i, j] = Xtb[i, j] + w * c[k]
                 Xtc[i, k] = Xtc[i, k] + w * b[j]
                 Xbc[j, k] = Xbc[j, k] + w * t[i]
-    for k in range(nx):
-        wtt = 2.0 * w4[k] * (Ck[k] * Ck[k] - Bk[k] * Bk[k])
-        wll = 2.0 * w4[k] * Tk[k] * Tk[k]
-        wtb, wtc = -4.0 * w4[k] * Tk[k] * Bk[k], 4.0 * w4[k] * Tk[k] * Ck[k]
-        for i in range(nt):
-            for j in range(nt):
-                Xtt[i, j] = Xtt[i, j] + Pt[k, i] * Pt[k, j] * wtt
-            for j in range(nl):
-                Xtb[i, j] = Xtb[i, j] + Pt[k, i] * Pl[k, j] * wtb
-                Xtc[i, j] = Xtc[i, j] + Pt[k, i] * Pl[k, j] * wtc
-        for i in range(nl):
-            for j in range(nl):
-                Xll[i, j] = Xll[i, j] + Pl[k, i] * Pl[k, j] * wll
+    p = 0  # V4: the second derivatives of the pair products, and Jt^T Q4 (-Jb), Jt^T Q4 Jc
+    for i in range(nt):
+        for j in range(i, nt):
+            Xtt[i, j] = Xtt[i, j] + gt[p]  # one statement per entry: i = j adds twice
+            Xtt[j, i] = Xtt[j, i] + gt[p]
+            r = 0
+            for l in range(nl):
+                for m in range(l, nl):
+                    w = Q4[p, r]
+                    Xtb[i, l] = Xtb[i, l] - w * t[j] * b[m]
+                    Xtb[i, m] = Xtb[i, m] - w * t[j] * b[l]
+                    Xtb[j, l] = Xtb[j, l] - w * t[i] * b[m]
+                    Xtb[j, m] = Xtb[j, m] - w * t[i] * b[l]
+                    Xtc[i, l] = Xtc[i, l] + w * t[j] * c[m]
+                    Xtc[i, m] = Xtc[i, m] + w * t[j] * c[l]
+                    Xtc[j, l] = Xtc[j, l] + w * t[i] * c[m]
+                    Xtc[j, m] = Xtc[j, m] + w * t[i] * c[l]
+                    r += 1
+            p += 1
+    r = 0
+    for l in range(nl):
+        for m in range(l, nl):
+            Xll[l, m] = Xll[l, m] + gl[r]
+            Xll[m, l] = Xll[m, l] + gl[r]
+            r += 1
     _add_pair(At, Xtb, Ab, scale, G, J)
     _add_pair(At, Xtc, Ac, scale, G, J)
     _add_pair(Ab, Xbc, Ac, scale, G, J)
@@ -146,14 +175,13 @@ cdef void _add_pair(const double[:, ::1] P, const double[:, ::1] X, const double
 def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::1] Cs, const double[:, ::1] K0,
           const double[:, :, ::1] Ks, const double[:, ::1] Fs, const double[:, ::1] omega, const double[:, ::1] feat,
           const long[::1] group, const double[::1] h, double am, double af, double gamma, double beta,
-          double[:, ::1] out, const double[:, :, ::1] W, const double[:, ::1] Pt, const double[:, ::1] Pl,
-          const double[::1] w4, const double[:, ::1] At, const double[:, ::1] Ab, const double[:, ::1] Ac,
-          double newton_tol, int newton_max):
+          double[:, ::1] out, const double[:, :, ::1] W, const double[:, ::1] Q4, const double[:, ::1] At,
+          const double[:, ::1] Ab, const double[:, ::1] Ac, double newton_tol, int newton_max):
     """Advance the state out[0] to out[1], ..., out[len(h)].
 
     M, D0, K0: (n, n); Cs: (3, n, n); Ks: (m, n, n); Fs: (m, n) (MotionEquations). omega: (U, 3),
     feat: (U, m): the motion of U distinct steps, step k using row group[k]. out: rows (d, v, a),
-    length 3n. W, Pt, Pl, w4, At, Ab, Ac: the torsion-bending coupling (W of shape (0, 0, 0) for none); Newton
+    length 3n. W, Q4, At, Ab, Ac: the torsion-bending coupling (W of shape (0, 0, 0) for none); Newton
     ends when max |change of a| <= newton_tol max |a|, within newton_max iterations.
     Returns the number of steps done: fewer than len(h) when the state became non-finite (the
     first non-finite row is then the last one written); -(k + 1) when Newton's method did not
@@ -168,10 +196,10 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
     cdef double[::1] f = np.empty(n), r = np.empty(n), x = np.empty(n), y = np.empty(n), z = np.empty(n)
     cdef char trans_n = b"N"
     cdef bint coupled = W.shape[0] > 0
-    cdef Py_ssize_t nt = W.shape[0], nl = W.shape[1], nx = w4.shape[0], it
+    cdef Py_ssize_t nt = W.shape[0], nl = W.shape[1], it
     cdef double[::1] t3 = np.empty(nt), b3 = np.empty(nl), c3v = np.empty(nl), ft = np.empty(nt), fb = np.empty(nl)
     cdef double[::1] fc = np.empty(nl), f3 = np.empty(n), xw = np.empty(n), acc = np.empty(n), res = np.empty(n)
-    cdef double[::1] Tk = np.empty(nx), Bk = np.empty(nx), Ck = np.empty(nx)
+    cdef double[::1] mt = np.empty(Q4.shape[0]), gt = np.empty(Q4.shape[0]), d4 = np.empty(Q4.shape[1]), gl = np.empty(Q4.shape[1])
     cdef double[:, ::1] Xtt = np.empty((nt, nt)), Xll = np.empty((nl, nl)), Xtb = np.empty((nt, nl))
     cdef double[:, ::1] Xtc = np.empty((nt, nl)), Xbc = np.empty((nl, nl)), G = np.empty((max(nt, nl), n))
     cdef double change, size, last_change
@@ -222,7 +250,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             for it in range(newton_max):
                 for j in range(n):
                     xw[j] = x[j] + c3 * acc[j]
-                _coupling(W, Pt, Pl, w4, At, Ab, Ac, xw, t3, b3, c3v, Tk, Bk, Ck, ft, fb, fc, f3)
+                _coupling(W, Q4, At, Ab, Ac, xw, t3, b3, c3v, mt, d4, gt, gl, ft, fb, fc, f3)
                 for i in range(n):  # residual S a + f3(x_w) - r
                     w = f3[i] - r[i]
                     for j in range(n):
@@ -230,8 +258,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
                     res[i] = w
                 if refactor:  # J = S + c3 K3(x_w)
                     memcpy(&J[0, 0], &S0[0, 0], nn * sizeof(double))
-                    _coupling_tangent(W, Pt, Pl, w4, At, Ab, Ac, t3, b3, c3v, Tk, Bk, Ck, c3, Xtt, Xll, Xtb, Xtc,
-                                      Xbc, G, J)
+                    _coupling_tangent(W, Q4, At, Ab, Ac, t3, b3, c3v, gt, gl, c3, Xtt, Xll, Xtb, Xtc, Xbc, G, J)
                     dgetrf(&n, &n, &J[0, 0], &n, &pivots[0], &info)
                     refactor = False
                 dgetrs(&trans_n, &n, &one, &J[0, 0], &n, &pivots[0], &res[0], &n, &info)
@@ -244,7 +271,10 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
                         size = acc[j] if acc[j] > 0 else -acc[j]
                 if not isfinite(change):
                     break
-                if change <= newton_tol * size:
+                # converged when the change, or the error it leaves with the observed contraction
+                # rate rho (rho / (1 - rho) times the change), is within the tolerance
+                if change <= newton_tol * size or (0.0 <= last_change and change < 0.5 * last_change
+                                                    and change * change <= newton_tol * size * (last_change - change)):
                     break
                 if last_change >= 0.0 and change > 0.1 * last_change:
                     refactor = True  # the chord contracts slowly: a new tangent

@@ -114,7 +114,7 @@ def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
 
 NEWTON_TOL = 1e-6  # relative change of the accelerations that ends the Newton iteration (coupled runs)
 NEWTON_MAX = 25
-NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 2 + (np.zeros(0),) + (np.zeros((0, 0)),) * 3
+NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4
 
 
 def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float,
@@ -135,8 +135,7 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
     first, group = _distinct(h, omega[1:], features[1:])
     arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
-    terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Pt, coupling.Pl, coupling.w4, coupling.At,
-                                                  coupling.Ab, coupling.Ac)
+    terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
     done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out,
                  *map(np.ascontiguousarray, terms), NEWTON_TOL, NEWTON_MAX)
     if done < 0:

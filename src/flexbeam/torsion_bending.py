@@ -23,17 +23,20 @@ rows of q that hold them; A Z in coordinates q = Z eta),
 
     V3 = sum_abc W_abc t_a b_b c_c,
     W_abc = int [ G K' phi_t,a' phi_l,b'' phi_l,c' + E (I3 - I2) phi_t,a phi_l,b'' phi_l,c'' ] dx,
-    V4 = sum_k w4_k T_k^2 (C_k^2 - B_k^2),   T = P_t t, B = P_l b, C = P_l c at the Gauss points x_k,
+    V4 = sum_pr Q_pr mt_p (mc_r - mb_r),
+    Q_pr = mult_p mult_r 1/2 int E (I3 - I2) phi_t,i phi_t,j phi_l,k'' phi_l,l'' dx,
 
-with P_t = phi_t(x_k), P_l = phi_l''(x_k) and w4_k = 1/2 w_k E (I3 - I2). W is formed once by Gauss
-quadrature. The force dV/dq and tangent d2V/dq2 are formed in the family coordinates, then
-mapped by the A: f = A_t^T f_t + A_b^T f_b + A_c^T f_c and K = sum over family pairs (x, y) of
-A_x^T K_xy A_y, with
+over the pairs p = (i, j), i <= j, of twist functions and r = (k, l), k <= l, of lateral ones
+(numpy.triu_indices order), with the pair products mt_p = t_i t_j, mb_r = b_k b_l, mc_r = c_k c_l
+and mult = 2 for i < j (the pair stands for both orders), 1 for i = j. W and Q are formed once by
+Gauss quadrature (eq. 13.4). With the Jacobians Jt = d mt / dt, Jb = d mb / db, Jc = d mc / dc
+(two entries per row) and g_t = Q (mc - mb), g_l = Q^T mt, the force dV/dq and tangent d2V/dq2
+are formed in the family coordinates and mapped by the A: f = A_t^T f_t + A_b^T f_b + A_c^T f_c,
+K = sum over family pairs (x, y) of A_x^T K_xy A_y, with
 
-    f_t = W:(b, c) + P_t^T [2 w4 T (C^2 - B^2)],  f_b = W:(t, c) - P_l^T [2 w4 T^2 B],
-    f_c = W:(t, b) + P_l^T [2 w4 T^2 C],
-    K_tt = P_t^T diag(2 w4 (C^2 - B^2)) P_t,  K_bb = -P_l^T diag(2 w4 T^2) P_l,  K_cc = P_l^T diag(2 w4 T^2) P_l,
-    K_tb = W:c - P_t^T diag(4 w4 T B) P_l,  K_tc = W:b + P_t^T diag(4 w4 T C) P_l,  K_bc = W:t.
+    f_t = W:(b, c) + Jt^T g_t,  f_b = W:(t, c) - Jb^T g_l,  f_c = W:(t, b) + Jc^T g_l,
+    K_tt = sum_p g_t,p d2 mt_p,  K_cc = -K_bb = sum_r g_l,r d2 mc_r  (d2 (v_i v_j) = E_ij + E_ji),
+    K_tb = W:c - Jt^T Q Jb,  K_tc = W:b + Jt^T Q Jc,  K_bc = W:t.
 """
 from __future__ import annotations
 
@@ -45,15 +48,32 @@ from .beam import Beam
 from .modes import ModalBasis, gauss_rule
 
 
+def _pairs(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Products v_i v_j over the pairs i <= j (numpy.triu_indices order) and their Jacobian d/dv."""
+    i, j = np.triu_indices(len(v))
+    jac = np.zeros((len(i), len(v)))
+    rows = np.arange(len(i))
+    np.add.at(jac, (rows, i), v[j])
+    np.add.at(jac, (rows, j), v[i])
+    return v[i] * v[j], jac
+
+
+def _second(g: np.ndarray, size: int) -> np.ndarray:
+    """sum_p g_p d2 (v_i v_j) / dv dv over the pairs p = (i, j), i <= j: (size, size)."""
+    i, j = np.triu_indices(size)
+    out = np.zeros((size, size))
+    np.add.at(out, (i, j), g)
+    return out + out.T
+
+
 @dataclass(frozen=True)
 class TorsionBending:
-    """W (nt, nl, nl) N m; Pt (nx, nt) 1, Pl (nx, nl) 1/m^2 at the Gauss points; w4 (nx,) N m^3;
-    At (nt, n), Ab (nl, n), Ac (nl, n): the twist, u2 and u3 family coordinates as rows of the coordinates."""
+    """W (nt, nl, nl) N m and Q (nt (nt + 1) / 2, nl (nl + 1) / 2) N m^3 (per unit of the family
+    coordinates); At (nt, n), Ab (nl, n), Ac (nl, n): the twist, u2 and u3 family coordinates as rows
+    of the coordinates."""
 
     W: np.ndarray
-    Pt: np.ndarray
-    Pl: np.ndarray
-    w4: np.ndarray
+    Q: np.ndarray
     At: np.ndarray
     Ab: np.ndarray
     Ac: np.ndarray
@@ -68,21 +88,21 @@ class TorsionBending:
         E_d = beam.youngs_modulus * (beam.I3 - beam.I2)
         W = (np.einsum("k,ka,kb,kc->abc", w * beam.torsional_stiffness, t1, l2, l1)
              + np.einsum("k,ka,kb,kc->abc", w * E_d, t0, l2, l2))
-        # V4 is summed at the points of a rule with 8 points per segment: exact to 1e-11 for these
-        # products of four modes (tests/test_torsion_bending.py), at half the points
-        r4 = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4, points_per_segment=8)
+        (it, jt), (il, jl) = np.triu_indices(twist.size), np.triu_indices(lateral.size)
+        mult = lambda i, j: np.where(i < j, 2.0, 1.0)  # noqa: E731
+        Q = np.einsum("k,kp,kr->pr", 0.5 * w * E_d, t0[:, it] * t0[:, jt] * mult(it, jt),
+                      l2[:, il] * l2[:, jl] * mult(il, jl))
         rows = np.eye(basis.size)
         sl = basis.slices
-        return cls(W, twist.evaluate(r4.points), lateral.evaluate(r4.points, 2), 0.5 * r4.weights * E_d,
-                   rows[sl["theta1"]], rows[sl["u2"]], rows[sl["u3"]])
+        return cls(W, Q, rows[sl["theta1"]], rows[sl["u2"]], rows[sl["u3"]])
 
     def map(self, Z: np.ndarray) -> "TorsionBending":
         """In coordinates eta with q = Z eta."""
-        return TorsionBending(self.W, self.Pt, self.Pl, self.w4, self.At @ Z, self.Ab @ Z, self.Ac @ Z)
+        return TorsionBending(self.W, self.Q, self.At @ Z, self.Ab @ Z, self.Ac @ Z)
 
     def select(self, keep: np.ndarray) -> "TorsionBending":
         """The terms of the coordinates `keep` only (the others being zero)."""
-        return TorsionBending(self.W, self.Pt, self.Pl, self.w4, self.At[:, keep], self.Ab[:, keep], self.Ac[:, keep])
+        return TorsionBending(self.W, self.Q, self.At[:, keep], self.Ab[:, keep], self.Ac[:, keep])
 
     def driven(self, reached: np.ndarray) -> np.ndarray:
         """(n,) non-zero on every coordinate of the three families when two of them are reached
@@ -96,23 +116,24 @@ class TorsionBending:
     def energy(self, q: np.ndarray) -> np.ndarray:
         """V3 + V4 (J) per row of q (nt, n)."""
         t, b, c = q @ self.At.T, q @ self.Ab.T, q @ self.Ac.T
-        T, B, C = t @ self.Pt.T, b @ self.Pl.T, c @ self.Pl.T
-        return np.einsum("abc,ta,tb,tc->t", self.W, t, b, c) + (T**2 * (C**2 - B**2)) @ self.w4
+        (it, jt), (il, jl) = np.triu_indices(t.shape[1]), np.triu_indices(b.shape[1])
+        V4 = np.einsum("pr,tp,tr->t", self.Q, t[:, it] * t[:, jt], c[:, il] * c[:, jl] - b[:, il] * b[:, jl])
+        return np.einsum("abc,ta,tb,tc->t", self.W, t, b, c) + V4
 
     def force(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f, its tangent): dV/dq (generalized force, N or N m) and d2V/dq2 at q (n,), V = V3 + V4."""
-        At, Ab, Ac, Pt, Pl, w4 = self.At, self.Ab, self.Ac, self.Pt, self.Pl, self.w4
+        At, Ab, Ac, Q = self.At, self.Ab, self.Ac, self.Q
         t, b, c = At @ q, Ab @ q, Ac @ q
-        T, B, C = Pt @ t, Pl @ b, Pl @ c
+        (mt, Jt), (mb, Jb), (mc, Jc) = _pairs(t), _pairs(b), _pairs(c)
+        gt, gl = Q @ (mc - mb), Q.T @ mt
         Wc, Wb, Wt = self.W @ c, np.einsum("abc,b->ac", self.W, b), np.einsum("abc,a->bc", self.W, t)
-        ft = Wc @ b + Pt.T @ (2 * w4 * T * (C**2 - B**2))
-        fb = Wt @ c - Pl.T @ (2 * w4 * T**2 * B)
-        fc = t @ Wb + Pl.T @ (2 * w4 * T**2 * C)
-        Ktt = (Pt.T * (2 * w4 * (C**2 - B**2))) @ Pt
-        Kll = (Pl.T * (2 * w4 * T**2)) @ Pl
-        Ktb = Wc - (Pt.T * (4 * w4 * T * B)) @ Pl
-        Ktc = Wb + (Pt.T * (4 * w4 * T * C)) @ Pl
+        ft = Wc @ b + Jt.T @ gt
+        fb = Wt @ c - Jb.T @ gl
+        fc = t @ Wb + Jc.T @ gl
+        Ktb = Wc - Jt.T @ Q @ Jb
+        Ktc = Wb + Jt.T @ Q @ Jc
+        Kll = _second(gl, len(b))
         force = At.T @ ft + Ab.T @ fb + Ac.T @ fc
         cross = At.T @ Ktb @ Ab + At.T @ Ktc @ Ac + Ab.T @ Wt @ Ac
-        tangent = cross + cross.T + At.T @ Ktt @ At - Ab.T @ Kll @ Ab + Ac.T @ Kll @ Ac
+        tangent = cross + cross.T + At.T @ _second(gt, len(t)) @ At - Ab.T @ Kll @ Ab + Ac.T @ Kll @ Ac
         return force, tangent
