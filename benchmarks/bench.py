@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from flexbeam import simulate  # noqa: E402
 from flexbeam.free_base import rotation_from_vector  # noqa: E402
-from flexbeam.scenario import builtin_names, load, parse  # noqa: E402
+from flexbeam.scenario import builtin_names, load, parse, variant  # noqa: E402
 from flexbeam.simulation import Result, free_system, output_times  # noqa: E402
 
 
@@ -81,7 +81,7 @@ def radau_free(sc):
         phi[system.rot] = y[:nr]
         R = rotation_from_vector(phi)
         load = system.load_table(np.array([t]), left=False)[0]
-        A, g, _ = kernel.equations(load, R, y[:n], y[n:])
+        A, g = kernel.equations(load, R, y[:n], y[n:])
         return np.concatenate([y[n:], np.linalg.solve(A, g)])
 
     y0 = np.zeros(2 * n)
@@ -132,7 +132,7 @@ def main():
         print(f"  default  rtol={sc.settings.rtol:g}: {wall * 1e3:8.2f} ms, {default.stats['steps']} steps, "
               f"{default.stats['rhs_evaluations']} rhs evaluations, step {default.stats['step']:.4g} s, {default.status}")
         if default.stats.get("torsion_bending_active"):  # the cost of the coupling: the same run without it
-            linear = parse(dict(raw, model=dict(raw.get("model", {}), torsion_bending="linear")), label)
+            linear = parse(variant(raw, torsion_bending="linear"), label)
             lin_wall, lin = best_of(args.repeats, lambda: simulate(linear.model, sc.t_end, sc.output_step, "generalized_alpha",
                                                                    sc.settings))
             print(f"  torsion_bending = linear (the seed's model, same settings): {lin_wall * 1e3:8.2f} ms, "

@@ -67,7 +67,7 @@ def test_euler_buckling_of_a_compressed_cantilever():
 
     def w2(P):
         force = BeamLoad("tip_force", 1, "base", Law("constant", {"value": -P}))
-        model = Model.build(beam, ModalBasis(L, 3, 8, 1), PrescribedMotion((), loads=(force,)))
+        model = Model.build(beam, ModalBasis(L, 3, 8, 1), PrescribedMotion((), beam_loads=(force,)))
         _, K, _ = model.equations.coefficients(*model.motion.features(np.zeros(1)))
         return np.sort(eigvals(K[0], model.equations.mass).real)[0]
 

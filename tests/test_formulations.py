@@ -87,12 +87,12 @@ def test_nsd_strain_force_is_the_gradient_of_the_strain_energy():
 
     rng = np.random.default_rng(2)
     q = 0.01 * rng.normal(size=basis.size)
-    f, K = strain.force(q)
+    f, K = strain.force_and_tangent(q)
     h = 1e-6
     E = np.eye(basis.size)
     f_fd = np.array([(energy_beyond_quadratic(q + h * e) - energy_beyond_quadratic(q - h * e)) / (2 * h) for e in E])
     np.testing.assert_allclose(f, f_fd, rtol=1e-6, atol=1e-9 * np.abs(f).max())
-    K_fd = np.stack([(strain.force(q + h * e)[0] - strain.force(q - h * e)[0]) / (2 * h) for e in E], axis=1)
+    K_fd = np.stack([(strain.force(q + h * e) - strain.force(q - h * e)) / (2 * h) for e in E], axis=1)
     np.testing.assert_allclose(K, K_fd, rtol=1e-5, atol=1e-7 * np.abs(K).max())
 
 

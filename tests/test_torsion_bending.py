@@ -89,10 +89,10 @@ def test_force_and_tangent_are_the_derivatives_of_the_energy(channel):
     coupling = TorsionBending.build(channel.basis, channel.beam).map(null_space_basis(channel.basis, channel.constraints))
     n = coupling.At.shape[1]
     q = np.random.default_rng(1).normal(size=n) * 0.01
-    f, K = coupling.force(q)
+    f, K = coupling.force_and_tangent(q)
     h = 1e-6
     grad = np.array([(coupling.energy((q + h * e)[None]) - coupling.energy((q - h * e)[None]))[0] / (2 * h) for e in np.eye(n)])
-    hess = np.array([(coupling.force(q + h * e)[0] - coupling.force(q - h * e)[0]) / (2 * h) for e in np.eye(n)])
+    hess = np.array([(coupling.force(q + h * e) - coupling.force(q - h * e)) / (2 * h) for e in np.eye(n)])
     assert np.abs(grad - f).max() < 1e-7 * np.abs(f).max()
     assert np.abs(hess - K).max() < 1e-7 * np.abs(K).max()
     assert np.allclose(K, K.T)
@@ -114,7 +114,7 @@ def test_lateral_torsional_buckling_of_a_cantilever():
     q1 = np.linalg.solve(K0, Z.T @ model.tip.U2)  # static response to a unit tip force along a2
 
     def lowest(P):
-        return np.linalg.eigvalsh(K0 + coupling.force(P * q1)[1])[0]
+        return np.linalg.eigvalsh(K0 + coupling.force_and_tangent(P * q1)[1])[0]
 
     expected = 4.0126 * np.sqrt(beam.youngs_modulus * beam.I2 * beam.torsional_stiffness) / L**2
     P_cr = brentq(lowest, 0.5 * expected, 1.5 * expected, xtol=1e-6 * expected)

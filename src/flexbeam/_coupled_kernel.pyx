@@ -1,8 +1,8 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 """Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.coupled_alpha).
 
-`Kernel.assemble` forms Mz z = g (the same equations as flexbeam.coupled.CoupledSystem.assemble,
-written as loops over the precomputed tensors), and `Kernel.march` takes the Arnold-Bruls
+`Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
+tensors), and `Kernel.march` takes the Arnold-Bruls
 generalized-alpha steps with a Newton iteration per step. Dense LU by LAPACK from SciPy.
 Matrices are stored row-major; LAPACK then sees their transposes, so the solves use trans = "T".
 """
@@ -62,7 +62,7 @@ cdef class Kernel:
     cdef int nl
     cdef double[:, ::1] phi_l
     cdef const long[::1] rot, trans
-    cdef double[:, ::1] G, C, Tj, dS, Hc, A, It, Jfd
+    cdef double[:, ::1] G, C, dS, Hc, A, It
     cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
@@ -87,9 +87,9 @@ cdef class Kernel:
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
         n, N = self.n, self.N
-        self.G, self.C, self.Tj = np.zeros((Ks.shape[0], n)), np.zeros((n, n)), np.zeros((n, 9))
+        self.G, self.C = np.zeros((Ks.shape[0], n)), np.zeros((n, n))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
-        self.A, self.It, self.Jfd = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
+        self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
         self.rhs, self.eta, self.etad = np.zeros(N), np.zeros(n), np.zeros(n)
         self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(N)
         self.R1 = np.zeros((3, 3))
@@ -310,18 +310,18 @@ cdef class Kernel:
                     x = x - (Hw[3 - a - b] * (1.0 if (b - a + 3) % 3 == 2 else -1.0))
                 self.It[r, j] += cv * x
 
-    def equations(self, load, R, d, v, z=None, double cv=0.0, double cd=0.0):
-        """(Mz, g, iteration matrix Mz + cv Ct + cd Kt) at a state, as arrays (Python entry).
+    def equations(self, load, R, d, v):
+        """(Mz, g) at a state, as arrays (Python entry).
 
-        load: the 12 load components (see `march`); R: attitude; d, v: coordinates and speeds;
-        z: accelerations (only the tangent stiffness depends on them; default 0).
+        load: the load components of one node (12 of the base, then one per beam load: see `march`);
+        R: attitude; d, v: coordinates and speeds.
         """
         cdef double[::1] ld = np.ascontiguousarray(load, float)
         cdef double[:, ::1] Rv = np.ascontiguousarray(R, float)
         cdef double[::1] dv = np.ascontiguousarray(d, float), vv = np.ascontiguousarray(v, float)
-        cdef double[::1] zv = np.zeros(self.N) if z is None else np.ascontiguousarray(z, float)
-        self.assemble(&ld[0], Rv, &dv[0], &vv[0], &zv[0], True, cv, cd)
-        return np.array(self.A), np.array(self.rhs), np.array(self.It)
+        cdef double[::1] zv = np.zeros(self.N)
+        self.assemble(&ld[0], Rv, &dv[0], &vv[0], &zv[0], False, 0.0, 0.0)
+        return np.array(self.A), np.array(self.rhs)
 
     cdef void residual(self, const double* load, const double[:, ::1] R0, const double* dk, const double* bd,
                        const double* bv, const double* ac, double ca, double hk, double beta, double gamma,
@@ -360,19 +360,17 @@ cdef class Kernel:
             zn[j] = keep + dz
             self.residual(load, R0, dk, bd, bv, ac, ca, hk, beta, gamma, zn, &self.rp[0], False)
             zn[j] = keep
-            for i in range(N):
-                self.Jfd[i, j] = (self.rp[i] - r0[i]) / dz
-        for i in range(N):  # row-major, as It (LAPACK sees the transpose: solved with trans = "T")
-            for j in range(N):
-                self.It[i, j] = self.Jfd[i, j]
+            for i in range(N):  # row-major, as It is (LAPACK sees the transpose: solved with trans = "T")
+                self.It[i, j] = (self.rp[i] - r0[i]) / dz
 
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
               const signed char[::1] restart, double am, double af, double gamma, double beta,
               double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R):
         """Advance node 0 to nodes 1..len(h); returns (steps done, code): 0 ok, 1 non-finite, 2 Newton failed.
 
-        loads[k], loads_right[k]: the 12 load components at node k from the left and from the right
-        (force base, force inertial, torque base, torque inertial); restart[k]: recompute the
+        loads[k], loads_right[k]: the load components at node k from the left and from the right: 12 of
+        the base (force base, force inertial, torque base, torque inertial), then one value per beam
+        load; restart[k]: recompute the
         accelerations at node k (a load jumps there). d, v: (len(h) + 1, N); R: (len(h) + 1, 3, 3).
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .modes import ModalBasis, gauss_rule
+from .modes import ModalBasis
 from .motion import Law
 
 BEAM_LOADS = ("tip_force", "tip_torque", "distributed_force")
@@ -50,7 +50,7 @@ class BeamLoad:
             if foreshortening:
                 K[0] = basis.foreshortening(L)
             return K, f
-        rule = gauss_rule(L, max(basis.axial, basis.lateral, basis.torsion) + 4)
+        rule = basis.quadrature()
         x, w = rule.points, rule.weights
         f = np.stack([w @ basis.field(name, x) for name in ("s", "u2", "u3")])
         if foreshortening:

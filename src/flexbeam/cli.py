@@ -14,7 +14,7 @@ import click  # noqa: E402
 
 from . import __version__  # noqa: E402
 from .io import run_record, station_columns, write_results  # noqa: E402
-from .scenario import ScenarioError, builtin_description, builtin_names, load, parse  # noqa: E402
+from .scenario import ScenarioError, builtin_description, builtin_names, load, parse, variant  # noqa: E402
 from .simulation import simulate  # noqa: E402
 
 
@@ -81,16 +81,18 @@ def compare(scenario: str, formulations: str, out: Path | None, reference: Path 
         click.echo(f"error: --formulations: unknown {unknown or 'none given'}; expected a comma-separated subset of "
                    f"{', '.join(FORMULATIONS)}", err=True)
         sys.exit(2)
+    variants = {}
     try:
         raw, label = load(scenario)
-        for name in names:  # validate every variant before running any
-            parse({**raw, "model": {**raw.get("model", {}), "formulation": name}}, f"{label} [{name}]")
+        for name in names:  # build every variant before running any
+            start = time.perf_counter()
+            variants[name] = parse(variant(raw, formulation=name), f"{label} [{name}]"), time.perf_counter() - start
     except ScenarioError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)
     out = out or Path("results") / f"{Path(scenario).stem}-compare"
     out.mkdir(parents=True, exist_ok=True)
-    summaries = run_formulations(raw, label, names, out, __version__)
+    summaries = run_formulations(variants, out, __version__)
     write_comparison(summaries, out, read_reference(reference) if reference else None,
                      reference.stem if reference else "")
     for s in summaries:

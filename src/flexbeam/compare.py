@@ -6,31 +6,26 @@ per formulation: status, peaks, and the deviation from an optional reference) an
 """
 from __future__ import annotations
 
-import copy
 import csv
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .io import results_table, run_record, station_columns, write_results
-from .scenario import parse
+from .io import run_record, station_columns, write_results
 from .simulation import simulate
 
 
-def run_formulations(raw: dict, label: str, formulations, out: Path, version: str) -> list[dict]:
-    """Run each formulation of the scenario table raw; returns one summary per formulation."""
+def run_formulations(variants: dict, out: Path, version: str) -> list[dict]:
+    """Run each formulation's scenario, variants: {formulation: (Scenario, its build time in s)};
+    returns one summary per formulation."""
     summaries = []
-    for name in formulations:
+    for name, (sc, build_time) in variants.items():
         start = time.perf_counter()
-        variant = copy.deepcopy(raw)
-        variant.setdefault("model", {})["formulation"] = name
-        sc = parse(variant, f"{label} [{name}]")
         result = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
         stations = station_columns(sc.model, result, sc.stations)
-        info = run_record(sc, result, version, time.perf_counter() - start)
-        write_results(out / name, result, info, stations)
-        names, data = results_table(result, stations)
+        info = run_record(sc, result, version, build_time + time.perf_counter() - start)
+        names, data = write_results(out / name, result, info, stations)
         summaries.append({"formulation": name, "status": result.status, "columns": names, "data": data})
     return summaries
 

@@ -132,7 +132,8 @@ def rest_frequencies(system: CoupledSystem) -> np.ndarray:
     from scipy.linalg import eig
 
     n, nb = system.size, system.base_size
-    mass = system.kernel.equations(np.zeros(12), np.eye(3), np.zeros(n), np.zeros(n))[0]
+    loads = np.zeros(12 + len(system.base.beam_loads))  # at rest, unloaded (Mz does not depend on the loads)
+    mass = system.kernel.equations(loads, np.eye(3), np.zeros(n), np.zeros(n))[0]
     K = np.zeros((n, n))
     K[nb:, nb:] = system.eqs.stiffness0
     w2 = eig(K, mass, right=False)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .beam import Beam
-from .modes import ModalBasis, gauss_rule
+from .modes import ModalBasis
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, 
     kinematics of the section (R2, Gamma); both off give linear kinematics (section 10).
     """
     L, rho = beam.length, beam.mass_per_length
-    rule = gauss_rule(L, max(basis.axial, basis.lateral, basis.torsion) + 4)
+    rule = basis.quadrature()
     x, w = rule.points, rule.weights
     R1, theta, R2 = section_operators(basis, beam, x)
 

@@ -130,7 +130,7 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     h = np.diff(grid)
     omega, features = motion.features(np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
     C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
-    f3 = 0.0 if coupling is None else coupling.force(d0)[0]
+    f3 = 0.0 if coupling is None else coupling.force(d0)
     out = np.empty((len(grid), 3 * n))
     out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
     first, group = _distinct(h, omega[1:], features[1:])
@@ -236,13 +236,13 @@ def _scipy_method(name: str):
             C, K, f = parts(t)
             a = f - C @ y[n:] - K @ y[:n]
             if coupling is not None:
-                a -= Minv @ coupling.force(y[:n])[0]
+                a -= Minv @ coupling.force(y[:n])
             return np.concatenate([y[n:], a])
 
         def jac(t, y):
             C, K, _ = parts(t)
             if coupling is not None:
-                K = K + Minv @ coupling.force(y[:n])[1]
+                K = K + Minv @ coupling.force_and_tangent(y[:n])[1]
             return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
 
         from scipy.integrate import solve_ivp  # imported here: it costs 0.6 s of start-up to every run otherwise

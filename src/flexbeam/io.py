@@ -99,10 +99,11 @@ def run_record(scenario, result: Result, version: str, wall_time: float) -> dict
     return record
 
 
-def write_results(folder: Path, result: Result, run_info: dict, stations=((), None)) -> None:
-    """Write folder/results.csv and folder/run.json; stations: from `station_columns`."""
+def write_results(folder: Path, result: Result, run_info: dict, stations=((), None)) -> tuple[tuple[str, ...], np.ndarray]:
+    """Write folder/results.csv and folder/run.json; stations: from `station_columns`. Returns the table written."""
     folder.mkdir(parents=True, exist_ok=True)
     names, data = results_table(result, stations)
     lines = [",".join(names)] + [",".join(f"{v:.10g}" for v in row) for row in data]
     _atomic_write(folder / "results.csv", "\n".join(lines) + "\n")
     _atomic_write(folder / "run.json", json.dumps(run_info, indent=2, default=float) + "\n")
+    return names, data

@@ -127,7 +127,7 @@ class Model:
         full = MotionEquations.build(integrals)
         if tip_body is not None:  # the body's equations, linear in its (point) integrals, add to the beam's
             full = full + MotionEquations.build(tip_body.integrals(basis, beam, form.foreshortening, form.second_order))
-        loads = motion.loads if isinstance(motion, PrescribedMotion) else motion.beam_loads
+        loads = motion.beam_loads
         if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
             terms = [load.unit_terms(basis, form.foreshortening, form.second_order) for load in loads]
             full = full.with_features(np.concatenate([k for k, _ in terms]), np.concatenate([f for _, f in terms]))

@@ -155,6 +155,11 @@ class ModalBasis:
             out[:, self.slices[name]] = fam.evaluate(x, derivative)
         return out
 
+    def quadrature(self) -> "QuadratureRule":
+        """The Gauss rule on [0, L] of every modal integral: exact to round-off for products of up
+        to four of this basis's functions and their derivatives (four highest modes' worth of margin)."""
+        return gauss_rule(self.length, max(self.axial, self.lateral, self.torsion) + 4)
+
     def foreshortening(self, x: float) -> np.ndarray:
         """P(x) = (P22 + P33)(x) = int_0^x (phi2'^T phi2' + phi3'^T phi3') dsigma, shape (nu, nu), 1/m.
 

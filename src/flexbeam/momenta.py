@@ -30,11 +30,10 @@ class Momenta:
 
     mass: m (kg, base plus beam); S0: (3,); S1: (3, n); S2: (3, n, n) symmetric in the last two;
     I0: (3, 3); I1: (n, 3, 3); I2: (n, n, 3, 3) symmetric in the first two;
-    h1: (3, n); h2: (3, n, n); beam_mass (kg).
+    h1: (3, n); h2: (3, n, n).
     """
 
     mass: float
-    beam_mass: float
     S0: np.ndarray
     S1: np.ndarray
     S2: np.ndarray
@@ -84,7 +83,7 @@ class Momenta:
         h2[0] -= J[0] * I.NR[2, 1]
         h2[1] += J[1] * I.NR[2, 0]
         h2[2] -= J[2] * I.NR[1, 0]
-        return cls(base_mass + mB, mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
+        return cls(base_mass + mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
 
     def truncated(self) -> "Momenta":
         """The momenta to first degree in (q, q'): the second-degree tensors set to zero."""
@@ -95,11 +94,11 @@ class Momenta:
         return replace(
             self,
             S1=self.S1 @ Z,
-            S2=np.einsum("cij,ik,jl->ckl", self.S2, Z, Z),
-            I1=np.einsum("jab,jk->kab", self.I1, Z),
-            I2=np.einsum("ijab,ik,jl->klab", self.I2, Z, Z),
+            S2=Z.T @ self.S2 @ Z,
+            I1=np.moveaxis(np.moveaxis(self.I1, 0, 2) @ Z, 2, 0),
+            I2=np.moveaxis(Z.T @ np.moveaxis(self.I2, (0, 1), (2, 3)) @ Z, (2, 3), (0, 1)),
             h1=self.h1 @ Z,
-            h2=np.einsum("cij,ik,jl->ckl", self.h2, Z, Z),
+            h2=Z.T @ self.h2 @ Z,
         )
 
     def select(self, keep: np.ndarray) -> "Momenta":

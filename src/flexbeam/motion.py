@@ -139,16 +139,16 @@ class PrescribedMotion:
     """A chain of steps that gives the base frame A as a function of time, and uniform gravity.
 
     gravity: (3,) m/s^2, inertial components; by the equivalence principle it enters the beam's
-    equations as an acceleration -g of the base (`features`). loads: on the beam (BeamLoad).
+    equations as an acceleration -g of the base (`features`). beam_loads: on the beam (BeamLoad).
     """
 
     chain: tuple[ChainStep, ...]
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam, 3 features each after the 12 of the motion
+    beam_loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam, 3 features each after the 12 of the motion
 
     @property
     def breakpoints(self) -> tuple[float, ...]:
-        laws = [step.law for step in self.chain if step.law] + [load.law for load in self.loads]
+        laws = [step.law for step in self.chain if step.law] + [load.law for load in self.beam_loads]
         return tuple(sorted({b for law in laws for b in law.breakpoints}))
 
     def features(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -158,7 +158,7 @@ class PrescribedMotion:
         kin = self.kinematics(t)
         apparent = kin.acc_O - np.einsum("tji,j->ti", kin.rotation, np.asarray(self.gravity, float))
         features = [motion_features(kin.omega, kin.omega_dot, apparent)]
-        features += [load.components(t, kin.rotation) for load in self.loads]
+        features += [load.components(t, kin.rotation) for load in self.beam_loads]
         return kin.omega, np.concatenate(features, axis=1)
 
     def kinematics(self, t: np.ndarray) -> BaseKinematics:

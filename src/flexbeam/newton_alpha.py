@@ -51,24 +51,24 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
     d[0], v[0] = d0, v0
 
     def parts(k, x, xd):
-        """Residual pieces at node k for state (x, xd): linear force, NSD force and tangent, G, Phi, Phi' terms."""
+        """The force at node k for state (x, xd), linear and nonlinear elastic, and its tangent d/dx."""
         force = C[k] @ xd + K[k] @ x - f[k]
         tangent = K[k]
         for term in forces:
-            fnl, Knl = term.force(x)
+            fnl, Knl = term.force_and_tangent(x)
             force, tangent = force + fnl, tangent + Knl
         return force, tangent
 
-    # initial accelerations: M z + force + G^T lam = 0 with Phi'' = G z - v^T P v = 0
-    force, _ = parts(0, d0, v0)
-    if m:
-        G = constraint.gradient(d0)
+    def accelerations(force, x, xd):
+        """(z, lam) of M z + force + G^T lam = 0 with Phi'' = G z - xd^T P xd = 0 (lam empty without constraints)."""
+        if not m:
+            return np.linalg.solve(M, -force), np.zeros(0)
+        G = constraint.gradient(x)
         A = np.block([[M, G.T], [G, np.zeros((m, m))]])
-        rhs = np.concatenate([-force, np.einsum("i,mij,j->m", v0, constraint.P, v0)])
-        sol = np.linalg.solve(A, rhs)
-        z, lam[0] = sol[:n], sol[n:]
-    else:
-        z = np.linalg.solve(M, -force)
+        sol = np.linalg.solve(A, np.concatenate([-force, np.einsum("i,mij,j->m", xd, constraint.P, xd)]))
+        return sol[:n], sol[n:]
+
+    z, lam[0] = accelerations(parts(0, d0, v0)[0], d0, v0)
     a = z.copy()
     alpha_b, beta_b = baumgarte if baumgarte else (0.0, 0.0)
     restart = {int(k): j for j, k in enumerate(np.flatnonzero(jumps))}
@@ -76,14 +76,8 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
         h = grid[k + 1] - grid[k]
         if k in restart and k > 0:  # a load or motion law jumps here: accelerations from the right-limit equations
             j = restart[k]
-            force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k])[0] for term in forces)
-            if m:
-                G = constraint.gradient(d[k])
-                A = np.block([[M, G.T], [G, np.zeros((m, m))]])
-                sol = np.linalg.solve(A, np.concatenate([-force, np.einsum("i,mij,j->m", v[k], constraint.P, v[k])]))
-                z, lam[k] = sol[:n], sol[n:]
-            else:
-                z = np.linalg.solve(M, -force)
+            force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k]) for term in forces)
+            z, lam[k] = accelerations(force, d[k], v[k])
             a = z.copy()
         bd = d[k] + h * v[k] + h * h * (0.5 - beta) * a
         bv = v[k] + h * (1.0 - gamma) * a

@@ -13,11 +13,12 @@ Vectorised over the points: a few dense products per evaluation.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from .beam import Beam
-from .modes import ModalBasis, gauss_rule
+from .modes import ModalBasis
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,7 @@ class NonlinearStrain:
 
     @classmethod
     def build(cls, basis: ModalBasis, beam: Beam) -> "NonlinearStrain":
-        rule = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4)
+        rule = basis.quadrature()
         x = rule.points
         return cls(basis.field("s", x, 1), basis.field("u2", x, 1), basis.field("u3", x, 1),
                    rule.weights * beam.axial_stiffness)
@@ -49,13 +50,26 @@ class NonlinearStrain:
         """(n,) non-zero where a coordinate's stretch takes part: the lateral ones drive them."""
         return np.abs(self.A1).sum(axis=0)
 
-    def force(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(f_nl, its tangent): the axial elastic force beyond K0 q (N, generalized) and d f_nl / dq."""
+    @cached_property
+    def quadratic_stiffness(self) -> np.ndarray:
+        """K_axial = int EA u1'^T u1' (n, n), N/m: the part already in K0, formed once."""
+        return (self.A1.T * self.wEA) @ self.A1
+
+    def force(self, q: np.ndarray) -> np.ndarray:
+        """f_nl: the axial elastic force beyond K0 q (N, generalized)."""
+        return self._evaluate(q, tangent=False)[0]
+
+    def force_and_tangent(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_nl, d f_nl / dq)."""
+        return self._evaluate(q, tangent=True)
+
+    def _evaluate(self, q: np.ndarray, tangent: bool):
         s2, s3 = self.D2 @ q, self.D3 @ q
-        lin = self.A1 @ q
-        eps = lin + 0.5 * (s2**2 + s3**2)
+        eps = self.A1 @ q + 0.5 * (s2**2 + s3**2)
         g = self.A1 + s2[:, None] * self.D2 + s3[:, None] * self.D3
         w = self.wEA
-        force = g.T @ (w * eps) - self.A1.T @ (w * lin)
-        tangent = (g.T * w) @ g + (self.D2.T * (w * eps)) @ self.D2 + (self.D3.T * (w * eps)) @ self.D3
-        return force, tangent - (self.A1.T * w) @ self.A1
+        force = g.T @ (w * eps) - self.quadratic_stiffness @ q
+        if not tangent:
+            return force, None
+        K = (g.T * w) @ g + (self.D2.T * (w * eps)) @ self.D2 + (self.D3.T * (w * eps)) @ self.D3
+        return force, K - self.quadratic_stiffness

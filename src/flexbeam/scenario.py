@@ -324,6 +324,11 @@ def _free_base(r: _Reader, motion: dict, t_end: float | None) -> tuple[FreeBase 
     return base, understood
 
 
+def variant(raw: dict, **model) -> dict:
+    """The scenario table raw with the given [model] keys replaced (raw itself unchanged)."""
+    return {**raw, "model": {**raw.get("model", {}), **model}}
+
+
 def _torsion_bending(r, model_t: dict, formulation: str, modes: dict, kind: str) -> str:
     """model.torsion_bending: "second_order" (the cubic torsion-bending strain energy, docs/derivation.md
     section 13) or "linear". Default: second_order for AIGC in prescribed motion with a twist family."""

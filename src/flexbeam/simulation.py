@@ -124,7 +124,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             keep = model.equations.excited(omega, features, seed + extra)
         else:  # fewer than two of twist, u2, u3 move (planar motion of a symmetric beam): its forces vanish
             coupling = None
-    forces = [f.select(keep) for f in (strain, coupling) if f is not None]
+    strain, coupling = (None if f is None else f.select(keep) for f in (strain, coupling))
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
         stations, scale = model.observed, _observe_scale(model)
@@ -134,16 +134,15 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
 
         settings = replace(settings, observe=observe)
-    if nonlinear is not None or model.strain is not None:  # the Newton generalized-alpha of newton_alpha.py
+    if nonlinear is not None or strain is not None:  # the Newton generalized-alpha of newton_alpha.py
         if method != "generalized_alpha":
             raise ValueError(f"method {method!r} is not available with nonlinear constraints or the NSD strain; "
                              "expected generalized_alpha")
         baum = model.baumgarte if model.constraint_method == "baumgarte" else None
         sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], replace(settings, confirm=True),
                               None if nonlinear is None else nonlinear.select(keep),
-                              forces, baum)
+                              [f for f in (strain, coupling) if f is not None], baum)
     else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
-        coupling = None if coupling is None else coupling.select(keep)
         sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings, coupling)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .beam import Beam
-from .modes import ModalBasis, gauss_rule
+from .modes import ModalBasis
 
 
 def _pairs(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -80,7 +80,7 @@ class TorsionBending:
 
     @classmethod
     def build(cls, basis: ModalBasis, beam: Beam) -> "TorsionBending":
-        rule = gauss_rule(basis.length, max(basis.axial, basis.lateral, basis.torsion) + 4)
+        rule = basis.quadrature()
         x, w = rule.points, rule.weights
         twist, lateral = basis.family("theta1"), basis.family("u2")
         t0, t1 = twist.evaluate(x), twist.evaluate(x, 1)
@@ -120,20 +120,25 @@ class TorsionBending:
         V4 = np.einsum("pr,tp,tr->t", self.Q, t[:, it] * t[:, jt], c[:, il] * c[:, jl] - b[:, il] * b[:, jl])
         return np.einsum("abc,ta,tb,tc->t", self.W, t, b, c) + V4
 
-    def force(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(f, its tangent): dV/dq (generalized force, N or N m) and d2V/dq2 at q (n,), V = V3 + V4."""
+    def force(self, q: np.ndarray) -> np.ndarray:
+        """dV/dq at q (n,): the generalized force (N or N m), V = V3 + V4."""
+        return self._evaluate(q, tangent=False)[0]
+
+    def force_and_tangent(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(dV/dq, d2V/dq2) at q (n,)."""
+        return self._evaluate(q, tangent=True)
+
+    def _evaluate(self, q: np.ndarray, tangent: bool):
         At, Ab, Ac, Q = self.At, self.Ab, self.Ac, self.Q
         t, b, c = At @ q, Ab @ q, Ac @ q
         (mt, Jt), (mb, Jb), (mc, Jc) = _pairs(t), _pairs(b), _pairs(c)
         gt, gl = Q @ (mc - mb), Q.T @ mt
         Wc, Wb, Wt = self.W @ c, np.einsum("abc,b->ac", self.W, b), np.einsum("abc,a->bc", self.W, t)
-        ft = Wc @ b + Jt.T @ gt
-        fb = Wt @ c - Jb.T @ gl
-        fc = t @ Wb + Jc.T @ gl
+        force = At.T @ (Wc @ b + Jt.T @ gt) + Ab.T @ (Wt @ c - Jb.T @ gl) + Ac.T @ (t @ Wb + Jc.T @ gl)
+        if not tangent:
+            return force, None
         Ktb = Wc - Jt.T @ Q @ Jb
         Ktc = Wb + Jt.T @ Q @ Jc
         Kll = _second(gl, len(b))
-        force = At.T @ ft + Ab.T @ fb + Ac.T @ fc
         cross = At.T @ Ktb @ Ab + At.T @ Ktc @ Ac + Ab.T @ Wt @ Ac
-        tangent = cross + cross.T + At.T @ _second(gt, len(t)) @ At - Ab.T @ Kll @ Ab + Ac.T @ Kll @ Ac
-        return force, tangent
+        return force, cross + cross.T + At.T @ _second(gt, len(t)) @ At - Ab.T @ Kll @ Ab + Ac.T @ Kll @ Ac
