@@ -70,6 +70,18 @@ def write_csv(data, path):
                header='t,tip_u1,tip_u2,tip_u3,tip_theta1', comments='')
 
 
+def report(data, wall, ok, out='', npy=''):
+    """Print the run's success and summary; write reference/<out> (CSV) and npy (NumPy) when given."""
+    print('success', ok, 'wall %.1f s' % wall)
+    print(summary(data))
+    if out:
+        p = os.path.join(REFDIR, out)
+        write_csv(data, p)
+        print('wrote', p)
+    if npy:
+        np.save(npy, data)
+
+
 # --- variants of the section: I3 other than the channel's (e.g. I3 = I2, "iso") -----------------------
 
 def section(I3=I3_DEFAULT):

@@ -10,7 +10,7 @@ joint with all 6 axes locked. Usage (from /work/main):
   python validation/exudyn_models/channel3d_e0.py --nel 32 --h 1e-3 --out '' --npy /tmp/x.npy  # convergence runs
   python validation/exudyn_models/channel3d_e0.py --iso      # I3 = I2: writes validation/reference/channel3d_e0_iso.csv
 """
-import argparse, os, sys, time, warnings
+import argparse, os, sys, warnings
 warnings.filterwarnings('ignore', category=DeprecationWarning)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np
@@ -71,11 +71,4 @@ if __name__ == '__main__':
         a.out = ref_name('channel3d_e0', I3a)
     print('I2 = %g, I3 = %g m^4' % (I2, I3a))
     data, wall, ok = run(a.nel, a.h, a.rho, a.tend, a.shear, a.abstol, a.reltol, a.verbose, I3=I3a)
-    print('success', ok, 'wall %.1f s' % wall)
-    print(summary(data))
-    if a.out:
-        p = os.path.join(REFDIR, a.out)
-        write_csv(data, p)
-        print('wrote', p)
-    if a.npy:
-        np.save(a.npy, data)
+    report(data, wall, ok, a.out, a.npy)

@@ -14,7 +14,7 @@ the last body; its section frame = that body's frame.
 Usage: python validation/exudyn_models/channel3d_segments.py --N 40 --e3 0.0185 --out channel3d_e3.csv
 Option --iso (or --I3 VALUE) sets I3 = I2 (EI3 and the rotatory inertia follow, see channel3d_common.section).
 """
-import argparse, os, sys, time, warnings
+import argparse, os, sys, warnings
 warnings.filterwarnings('ignore', category=DeprecationWarning)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np
@@ -38,7 +38,6 @@ def run(N=40, e3=E3_DEFAULT, h=2e-3, rho=0.9, tEnd=T_END, shearFactor=10., absto
     xj = [(j + 0.5) * hs for j in range(N)] + [L]       # joint positions, then tip
     kS = shearFactor * G * AREA
     K = np.diag([EA / hs, kS / hs, kS / hs, GK / hs, EI2 / hs, EI3 / hs])
-    prevBody, prevLocal = oBase, None
     bodies = []
     for j in range(N):
         la, lb = xj[j], xj[j + 1]
@@ -93,11 +92,4 @@ if __name__ == '__main__':
     print('I2 = %g, I3 = %g m^4' % (I2, I3a))
     data, wall, ok = run(a.N, a.e3, a.h, a.rho, a.tend, abstol=a.abstol, reltol=a.reltol, intrinsic=not a.nonintrinsic, shearFactor=a.shear, fullNewton=a.fullnewton,
                          verbose=a.verbose, I3=I3a)
-    print('success', ok, 'wall %.1f s' % wall)
-    print(summary(data))
-    if a.out:
-        p = os.path.join(REFDIR, a.out)
-        write_csv(data, p)
-        print('wrote', p)
-    if a.npy:
-        np.save(a.npy, data)
+    report(data, wall, ok, a.out, a.npy)

@@ -6,11 +6,11 @@ root O with the `spinup` law; the cable is clamped to a rigid 2D node whose coor
 generic joint (in-plane x, y and rotation about z locked; in 2D this fixes the root position and the slope direction,
 not the slope length, so the root axial strain stays free).
 
-Usage (from /work/main):
+Usage (from the repository root):
+  python validation/exudyn_models/spinup_planar.py --reference spinup_os4   # -> reference/spinup_os4.csv
+  (one of REFERENCES, with the converged settings of ../README.md), or a study run:
   python validation/exudyn_models/spinup_planar.py --Os 4 --out spinup_os4.csv
   options: --Os rad/s, --EA N, --nel elements, --h step s, --rho spectral radius
-The three wrappers spinup_os4.py, spinup_os10.py, spinup_os4_ea100.py call this with the
-converged settings.
 """
 import argparse, os, sys, time
 import numpy as np
@@ -26,6 +26,8 @@ REFDIR = os.path.normpath(os.path.join(HERE, '..', 'reference'))
 
 L, RHOA, EA0, EI = 10.0, 1.2, 2.8e7, 1.4e4
 T_RAMP, T_END, DT_OUT = 15.0, 20.0, 0.05
+# the shipped references: name -> (Os rad/s, EA N), all with 16 elements, h = 5e-4 s, rho = 0.9 (converged)
+REFERENCES = {"spinup_os4": (4.0, EA0), "spinup_os10": (10.0, EA0), "spinup_os4_ea100": (4.0, EA0 / 100)}
 ABSTOL = 1e-6  # Newton residual floor is ~5e-8 (round-off with EA = 2.8e7); 1e-10 stalls the solver
 
 
@@ -112,6 +114,7 @@ def write_csv(data, name):
 
 if __name__ == '__main__':
     ap = argparse.ArgumentParser()
+    ap.add_argument('--reference', choices=sorted(REFERENCES), help='write reference/NAME.csv at the converged settings')
     ap.add_argument('--Os', type=float, default=4.0)
     ap.add_argument('--EA', type=float, default=EA0)
     ap.add_argument('--nel', type=int, default=16)
@@ -121,6 +124,8 @@ if __name__ == '__main__':
     ap.add_argument('--out', default='')
     ap.add_argument('--npy', default='')
     a = ap.parse_args()
+    if a.reference:
+        (a.Os, a.EA), a.nel, a.h, a.rho, a.out = REFERENCES[a.reference], 16, 5e-4, 0.9, a.reference + '.csv'
     data, wall, err_hub, ok = run(a.Os, a.EA, a.nel, a.h, a.rho, a.tend)
     print('success', ok, 'wall %.1f s, hub angle error %.2e' % (wall, err_hub))
     print(summary(data))
