@@ -9,7 +9,7 @@ import copy
 
 import pytest
 
-from flexbeam.scenario import load, parse
+from flexbeam.scenario import ScenarioError, load, parse
 from flexbeam.simulation import simulate
 
 L, EI = 10.0, 1.4e5  # the spin-up beam, ten times stiffer
@@ -119,3 +119,11 @@ def test_tip_torque_stiffness_from_exact_rotations():
     np.testing.assert_allclose(generalized_force(np.zeros(basis.size)), T @ f_units, atol=1e-9)
     K = np.einsum("a,aij->ij", T, K_units)
     np.testing.assert_allclose(-K, dQ, atol=1e-6 * np.abs(dQ).max())
+
+
+def test_beam_load_pulse_must_end_after_it_starts():
+    """A pulse whose end is not after its start would be a zero load: refused, naming the entry."""
+    raw = copy.deepcopy(load("spinup")[0])
+    raw["beam_loads"] = [{"kind": "tip_force", "axis": 2, "law": "pulse", "value": 1.0, "start": 2.0, "end": 2.0}]
+    with pytest.raises(ScenarioError, match=r"beam_loads\[0\]: end must be > start"):
+        parse(raw)

@@ -258,16 +258,23 @@ def _loads(r: _Reader, motion: dict, key: str, t_end: float | None) -> tuple[lis
         r.unknown(entry, ("axis", "frame", "law") + LAW_PARAMETERS.get(kind, ()), where)
         axis = r.choice(entry, "axis", where, (1, 2, 3))
         frame = r.choice(entry, "frame", where, FRAMES, default="base")
-        law = None
-        if r.choice(entry, "law", where, LOAD_LAWS) is not None:
-            law = _law(r, entry, where, t_end)
-        if law is not None and law.kind == "pulse" and law.params["end"] <= law.params["start"]:
-            r.problems.append(f"{where}: end must be > start, got start = {law.params['start']:g}, end = {law.params['end']:g}")
-            law = None
+        law = _load_law(r, entry, where, t_end)
         if axis is not None and law is not None:
             loads.append(BaseLoad(key[:-1], axis, frame, law))
             understood.append({"axis": axis, "frame": frame, "law": law.kind, **law.params})
     return loads, understood
+
+
+def _load_law(r: _Reader, entry: dict, where: str, t_end: float | None):
+    """The law of a base or beam load (one of LOAD_LAWS; a pulse must end after it starts), or None
+    with the problem recorded."""
+    if r.choice(entry, "law", where, LOAD_LAWS) is None:
+        return None
+    law = _law(r, entry, where, t_end)
+    if law is not None and law.kind == "pulse" and law.params["end"] <= law.params["start"]:
+        r.problems.append(f"{where}: end must be > start, got start = {law.params['start']:g}, end = {law.params['end']:g}")
+        return None
+    return law
 
 
 def _beam_loads(r: _Reader, raw: dict, t_end: float | None) -> tuple[list[BeamLoad], list[dict]]:
@@ -282,7 +289,7 @@ def _beam_loads(r: _Reader, raw: dict, t_end: float | None) -> tuple[list[BeamLo
         kind = r.choice(entry, "kind", where, BEAM_LOADS)
         axis = r.choice(entry, "axis", where, (1, 2, 3))
         frame = r.choice(entry, "frame", where, FRAMES, default="base")
-        law = _law(r, entry, where, t_end) if r.choice(entry, "law", where, LOAD_LAWS) is not None else None
+        law = _load_law(r, entry, where, t_end)
         if None not in (kind, axis, law):
             loads.append(BeamLoad(kind, axis, frame, law))
             understood.append({"kind": kind, "axis": axis, "frame": frame, "law": law.kind, **law.params})
