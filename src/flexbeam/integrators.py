@@ -167,16 +167,21 @@ def _interpolate(grid, d, v, t_out):
     return t, value, slope
 
 
-def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Settings, finish: Callable) -> Solution:
+def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Settings,
+                  finish: Callable | None = None) -> Solution:
     """Run on grids of step h0, h0/2, ... until the observed outputs change by less than the tolerance.
 
     run(grid) -> (d, v, steps, message, nodes): a fixed-step run on the grid (message non-empty when
     it stopped early, d and v then hold the nodes reached); finish(grid, d, v, nodes, status, message,
-    steps, evaluations, h, err) -> Solution. Step doubling compares the observed outputs of
+    steps, evaluations, h, err) -> Solution (default: d and v at t_out by `_interpolate`). Step doubling compares the observed outputs of
     successive runs at the nodes of the coarser grid, which the finer grid contains. A run that
     stops early is retried with the next smaller step while that gets further (by 1 % of t_end);
     otherwise its failure is reported.
     """
+    if finish is None:
+        def finish(grid, d, v, nodes, status, message, steps, evaluations, h, err):
+            return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
+
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
     h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
@@ -215,10 +220,7 @@ def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.
     def run(grid):
         return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
 
-    def finish(grid, d, v, nodes, status, message, steps, evaluations, h, err):
-        return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
-
-    return step_doubling(run, t_out, motion.breakpoints, settings, finish)
+    return step_doubling(run, t_out, motion.breakpoints, settings)
 
 
 def _scipy_method(name: str):

@@ -22,7 +22,7 @@ import numpy as np
 
 from .constraints import NonlinearConstraints
 from .equations import MotionEquations
-from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
+from .integrators import Settings, Solution, _alpha_parameters, step_doubling
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
 from .torsion_bending import TorsionBending
@@ -130,7 +130,4 @@ def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.nd
     def run(grid):
         return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, forces, baumgarte)
 
-    def finish(grid, d, v, lam, status, message, steps, evaluations, h, err):
-        return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
-
-    return step_doubling(run, t_out, motion.breakpoints, settings, finish)
+    return step_doubling(run, t_out, motion.breakpoints, settings)
