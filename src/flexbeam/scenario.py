@@ -337,7 +337,7 @@ def variant(raw: dict, **model) -> dict:
 
 
 def _torsion_bending(r, model_t: dict, formulation: str, modes: dict, kind: str) -> str:
-    """model.torsion_bending: "second_order" (the cubic torsion-bending strain energy, docs/derivation.md
+    """model.torsion_bending: "second_order" (the cubic and quartic torsion-bending strain energy, docs/derivation.md
     section 13) or "linear". Default: second_order for AIGC in prescribed motion with a twist family."""
     available = formulation != "linear" and (modes["torsion"] or 0) > 0 and kind == "prescribed"
     default = "second_order" if available and formulation == "aigc" else "linear"
