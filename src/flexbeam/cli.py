@@ -44,6 +44,8 @@ def run(scenario: str, out: Path | None):
     result = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
     info = run_record(sc, result, __version__, time.perf_counter() - start)
     write_results(out, result, info, station_columns(sc.model, result, sc.stations))
+    for warning in result.warnings:
+        click.echo(f"warning: {warning}", err=True)
     if not result.ok:
         click.echo(f"error: {result.status}; {len(result.t)} rows written to {out}", err=True)
         sys.exit(1)

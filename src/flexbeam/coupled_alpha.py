@@ -21,48 +21,34 @@ from __future__ import annotations
 import numpy as np
 
 from .coupled import CoupledSystem
-from .free_base import rotation_from_vector
-from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
+from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
 
 NEWTON_TOL = 1e-10  # relative change of z that ends the iteration
 NEWTON_MAX = 25
 
 
-def _run(system: CoupledSystem, kernel, grid, d0, v0, R0, rho_inf: float):
-    """Fixed-grid run by the compiled loop; returns (d, v, steps done, message, attitudes R at the nodes)."""
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
-    nn, n = len(grid), system.size
+def _march(system: CoupledSystem, kernel, nodes, start, rho_inf: float) -> Segment:
+    """The compiled loop over the nodes from start = (d, v, R) at nodes[0]; the accelerations are those
+    of the equations there (a restart of the method)."""
+    am, af, gamma, beta = alpha_parameters(rho_inf)
+    nn, n = len(nodes), system.size
     d, v, Rs = np.zeros((nn, n)), np.zeros((nn, n)), np.zeros((nn, 3, 3))
-    d[0], v[0], Rs[0] = d0, v0, R0
-    restart = np.isin(grid, system.base.breakpoints).astype(np.int8)
-    done, code = kernel.march(np.diff(grid), system.load_table(grid, left=True), system.load_table(grid, left=False),
+    d[0], v[0], Rs[0] = start
+    restart = np.isin(nodes, system.base.breakpoints).astype(np.int8)
+    done, code = kernel.march(np.diff(nodes), system.load_table(nodes, left=True), system.load_table(nodes, left=False),
                               restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs)
     if code:
         why = "non-finite state" if code == 1 else f"Newton iteration did not converge in {NEWTON_MAX} iterations"
-        return d[: done + 1], v[: done + 1], done, f"{why} in the step from t = {grid[done]:.6g} s", Rs[: done + 1]
-    return d, v, done, "", Rs
-
-
-def _attitude_at(system: CoupledSystem, grid, d, Rs, t, d_out):
-    """R at the output times: the node attitude turned by the interpolated rotation increment."""
-    nr = len(system.rot)
-    last = len(d) - 1
-    i = np.clip(np.searchsorted(grid[: last + 1], t, side="right") - 1, 0, max(last - 1, 0))
-    phi = np.zeros((len(t), 3))
-    phi[:, system.rot] = d_out[:, :nr] - d[i, :nr]
-    return Rs[i] @ rotation_from_vector(phi)
+        k = done + 1
+        return Segment(d[:k], v[:k], None, f"{why} in the step from t = {nodes[done]:.6g} s", Rs[:k])
+    return Segment(d, v, (d[-1], v[-1], Rs[-1]), "", Rs)
 
 
 def coupled_alpha(system: CoupledSystem, t_out: np.ndarray, d0, v0, R0, settings: Settings) -> Solution:
     """Generalized-alpha with step doubling for the free base; Solution.attitude holds R at the outputs."""
-    breakpoints = system.base.breakpoints
     kernel = system.kernel
 
-    def run(grid):
-        return _run(system, kernel, grid, d0, v0, R0, settings.rho_inf)
+    def march(nodes, state):
+        return _march(system, kernel, nodes, (d0, v0, R0) if state is None else state, settings.rho_inf)
 
-    def finish(grid, d, v, Rs, status, message, steps, evaluations, h, err):
-        t, di, vi = _interpolate(grid, d, v, t_out)
-        return Solution(t, di, vi, status, message, steps, evaluations, h, err, _attitude_at(system, grid, d, Rs, t, di))
-
-    return step_doubling(run, t_out, breakpoints, settings, finish)
+    return step_doubling(march, t_out, system.base.breakpoints, settings, rotation=system.rot)

@@ -18,87 +18,13 @@ the rows computed before the failure are kept and `message` says where and why.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 
 from ._alpha_kernel import march
 from .equations import MotionEquations
 from .motion import PrescribedMotion
+from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
 from .torsion_bending import TorsionBending
-
-
-@dataclass
-class Solution:
-    """Integrated coordinates at the output times.
-
-    t: (nt,) s; d, v: (nt, n) coordinates and their rates; status 0 = success, -1 = stopped early;
-    steps: steps of the final run (None for SciPy's methods, which do not report it);
-    rhs_evaluations: evaluations of C, K, f (all runs);
-    step: fixed step used (s) or None; error_estimate: max estimated error / tolerance or None;
-    attitude: (nt, 3, 3) base attitude (columns a1, a2, a3 in N) for a free base, else None.
-    """
-
-    t: np.ndarray
-    d: np.ndarray
-    v: np.ndarray
-    status: int
-    message: str
-    steps: int | None
-    rhs_evaluations: int
-    step: float | None = None
-    error_estimate: float | None = None
-    attitude: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Numerical settings (see docs/scenarios.md).
-
-    rtol: relative tolerance (fraction of the peak of each observed output);
-    atol: absolute tolerance of the observed outputs (m: `simulate` observes the tip displacements
-        and the tip twist times the section's polar radius of gyration); the SciPy methods take
-        rtol and atol as solve_ivp does (local error of each coordinate and rate);
-    step: fixed step of generalized_alpha (s), None = chosen by step doubling;
-    rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
-    initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;
-    observe: maps coordinates (nt, n) to the observed outputs (nt, k) used for error control;
-    confirm: accept only after two successive estimates within the tolerance (set for nonlinear
-        problems, whose frequencies grow with the amplitude: two too-long steps can damp the same
-        oscillation out and agree).
-    """
-
-    rtol: float = 1e-2
-    atol: float = 1e-6
-    step: float | None = None
-    rho_inf: float = 0.8
-    initial_step: float | None = None
-    max_halvings: int = 8
-    observe: Callable[[np.ndarray], np.ndarray] | None = None
-    confirm: bool = False
-
-
-def step_grid(t_end: float, h: float, breakpoints: tuple[float, ...], refine: int = 1) -> np.ndarray:
-    """Times 0 = t_0 < ... < t_N = t_end with steps <= h / refine that fall on every breakpoint inside.
-
-    Each segment between breakpoints gets refine * ceil(length / h) equal steps, so the grid of
-    refine = 2 contains the grid of refine = 1 (its even nodes).
-    """
-    edges = [0.0] + [b for b in breakpoints if 0.0 < b < t_end] + [t_end]
-    pieces = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        n = refine * max(1, int(np.ceil((b - a) / h - 1e-9)))
-        pieces.append(np.linspace(a, b, n + 1)[:-1])
-    return np.concatenate(pieces + [[t_end]])
-
-
-def _alpha_parameters(rho_inf: float):
-    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
-    af = rho_inf / (rho_inf + 1.0)
-    gamma = 0.5 - am + af
-    beta = 0.25 * (1.0 - am + af) ** 2
-    return am, af, gamma, beta
 
 
 def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
@@ -117,110 +43,52 @@ NEWTON_MAX = 25
 NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4
 
 
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float,
-               coupling: TorsionBending | None = None):
-    """Generalized-alpha on the given grid; returns (d, v, steps_done, message).
+def _alpha_march(eqs: MotionEquations, motion: PrescribedMotion, nodes: np.ndarray, start, rho_inf: float,
+                 coupling: TorsionBending | None = None) -> Segment:
+    """Generalized-alpha over the nodes from `start` (the row (d, v, a) at nodes[0], 3n numbers).
 
     The motion at t_n + (1 - alpha_f) h of every step is sampled at once; the compiled loop
     `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps, with a
     Newton iteration per step when the torsion-bending coupling is on.
     """
     n = eqs.size
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
-    h = np.diff(grid)
-    omega, features = motion.features(np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
-    C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
-    f3 = 0.0 if coupling is None else coupling.force(d0)
-    out = np.empty((len(grid), 3 * n))
-    out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
-    first, group = _distinct(h, omega[1:], features[1:])
-    arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
+    am, af, gamma, beta = alpha_parameters(rho_inf)
+    h = np.diff(nodes)
+    omega, features = motion.features(nodes[:-1] + (1.0 - af) * h)
+    out = np.empty((len(nodes), 3 * n))
+    out[0] = start
+    first, group = _distinct(h, omega, features)
+    arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[first], features[first])
     terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
     done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out,
                  *map(np.ascontiguousarray, terms), NEWTON_TOL, NEWTON_MAX)
+    message = ""
     if done < 0:
-        done = -done
-        return (out[:done, :n], out[:done, n : 2 * n], done - 1,
-                f"Newton iteration did not converge in the step from t = {grid[done - 1]:.6g} s")
-    if done < len(h):
-        return out[:done, :n], out[:done, n : 2 * n], done - 1, f"non-finite state after t = {grid[done - 1]:.6g} s"
-    return out[:, :n], out[:, n : 2 * n], len(h), ""
+        done = -done - 1
+        message = f"Newton iteration did not converge in the step from t = {nodes[done]:.6g} s"
+    elif done < len(h):
+        done -= 1
+        message = f"non-finite state after t = {nodes[done]:.6g} s"
+    rows = out[: done + 1]
+    return Segment(rows[:, :n], rows[:, n : 2 * n], out[done].copy(), message)
 
 
-def _interpolate(grid, d, v, t_out):
-    """d and v at the output times by cubic Hermite interpolation of (d, v) at the grid nodes.
-
-    Written out rather than taken from scipy.interpolate, whose import alone costs 0.4 s of the
-    start-up of every run. Interpolation error O(h^4) in d, O(h^3) in v.
-    """
-    last = len(d) - 1
-    t = t_out[t_out <= grid[last] + 1e-12]
-    if last < 1:
-        return t_out[:1], d[:1], v[:1]
-    i = np.clip(np.searchsorted(grid[: last + 1], t, side="right") - 1, 0, last - 1)
-    h = (grid[i + 1] - grid[i])[:, None]
-    s = (t - grid[i])[:, None] / h
-    d0, d1, v0, v1 = d[i], d[i + 1], v[i] * h, v[i + 1] * h
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    value = h00 * d0 + h10 * v0 + h01 * d1 + h11 * v1
-    slope = ((6 * s**2 - 6 * s) * (d0 - d1) + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1) / h
-    return t, value, slope
-
-
-def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Settings,
-                  finish: Callable | None = None) -> Solution:
-    """Run on grids of step h0, h0/2, ... until the observed outputs change by less than the tolerance.
-
-    run(grid) -> (d, v, steps, message, nodes): a fixed-step run on the grid (message non-empty when
-    it stopped early, d and v then hold the nodes reached); finish(grid, d, v, nodes, status, message,
-    steps, evaluations, h, err) -> Solution (default: d and v at t_out by `_interpolate`). Step doubling compares the observed outputs of
-    successive runs at the nodes of the coarser grid, which the finer grid contains. A run that
-    stops early is retried with the next smaller step while that gets further (by 1 % of t_end);
-    otherwise its failure is reported.
-    """
-    if finish is None:
-        def finish(grid, d, v, nodes, status, message, steps, evaluations, h, err):
-            return Solution(*_interpolate(grid, d, v, t_out), status, message, steps, evaluations, h, err)
-
-    t_end = float(t_out[-1])
-    observe = settings.observe or (lambda d: d)
-    h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
-    evaluations, previous, err, stopped = 0, None, None, -np.inf
-    for halving in range(settings.max_halvings + 1 if settings.step is None else 1):
-        grid = step_grid(t_end, h0, breakpoints, refine=2**halving)
-        d, v, steps, message, nodes = run(grid)
-        evaluations += steps + 1
-        h = h0 / 2**halving
-        if message:
-            reached = grid[len(d) - 1]
-            # a step too long for the Newton iteration or for stability stops early: refine and retry,
-            # unless the finer step got no further (then the response itself diverges)
-            if settings.step is None and halving < settings.max_halvings and reached > stopped + 0.01 * t_end:
-                previous, stopped = None, reached
-                continue
-            return finish(grid, d, v, nodes, -1, f"generalized_alpha with step {h:.4g} s: {message}", steps, evaluations, h, err)
-        if settings.step:
-            return finish(grid, d, v, nodes, 0, "fixed step", steps, evaluations, h, None)
-        y = observe(d)
-        if previous is not None:
-            tol = settings.rtol * np.abs(y).max(axis=0) + settings.atol
-            # The change from h to h/2 bounds the error of the h/2 solution when the error falls at
-            # least as fast as h (it is 3 times the error for an asymptotic h^2): conservative.
-            last_err, err = err, float((np.abs(y[::2] - previous).max(axis=0) / tol).max())
-            if err <= 1.0 and (not settings.confirm or (last_err is not None and last_err <= 1.0)):
-                return finish(grid, d, v, nodes, 0, "converged by step doubling", steps, evaluations, h, err)
-        previous = y
-    return finish(grid, d, v, nodes, -1, f"step doubling did not reach the tolerance (estimate {err:.3g} x tol at step {h:.4g} s)",
-                  steps, evaluations, h, err)
+def _initial_row(eqs: MotionEquations, motion: PrescribedMotion, d0, v0, coupling: TorsionBending | None) -> np.ndarray:
+    """(d0, v0, a0): the accelerations from the equations at t = 0."""
+    C0, K0, f0 = eqs.coefficients(*motion.features(np.zeros(1)))
+    f3 = 0.0 if coupling is None else coupling.force(d0)
+    return np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
 
 
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
                       coupling: TorsionBending | None = None) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation."""
-    def run(grid):
-        return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
+    """Generalized-alpha with step doubling (or a fixed step); outputs by cubic Hermite interpolation."""
+    row0 = _initial_row(eqs, motion, d0, v0, coupling)
 
-    return step_doubling(run, t_out, motion.breakpoints, settings)
+    def march_nodes(nodes, state):
+        return _alpha_march(eqs, motion, nodes, row0 if state is None else state, settings.rho_inf, coupling)
+
+    return step_doubling(march_nodes, t_out, motion.breakpoints, settings)
 
 
 def _scipy_method(name: str):

@@ -81,6 +81,7 @@ def run_record(scenario, result: Result, version: str, wall_time: float) -> dict
         "scenario_source": scenario.label,
         "scenario": scenario.understood,
         "status": result.status,
+        "warnings": result.warnings,
         "solver": result.stats,
         "diagnostics": {
             "max_constraint_residual": float(result.constraint_residual.max()) if n else None,

@@ -22,7 +22,7 @@ import numpy as np
 
 from .constraints import NonlinearConstraints
 from .equations import MotionEquations
-from .integrators import Settings, Solution, _alpha_parameters, step_doubling
+from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
 from .torsion_bending import TorsionBending
@@ -36,9 +36,10 @@ def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray)
     return eqs.coefficients(*motion.features(t))
 
 
-def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
-    """Fixed-grid run; returns (d, v, steps done, message, multipliers at the nodes)."""
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
+def _run(eqs, motion, grid, start, rho_inf, constraint, forces, baumgarte) -> Segment:
+    """Fixed-grid run from start = (d, v, a, z, lam) at grid[0], or (d, v) with the accelerations from the
+    equations there; the Segment's state is (d, v, a, z, lam) at the last node reached."""
+    am, af, gamma, beta = alpha_parameters(rho_inf)
     ca = (1.0 - af) / (1.0 - am)
     n = eqs.size
     m = 0 if constraint is None else len(constraint.names)
@@ -48,7 +49,7 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
     if jumps.any():  # right limits for the restarts there
         C_r, K_r, f_r = _coefficients(eqs, motion, grid[jumps])
     d, v, lam = np.zeros((len(grid), n)), np.zeros((len(grid), n)), np.zeros((len(grid), m))
-    d[0], v[0] = d0, v0
+    d[0], v[0] = start[:2]
 
     def parts(k, x, xd):
         """The force at node k for state (x, xd), linear and nonlinear elastic, and its tangent d/dx."""
@@ -68,13 +69,18 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
         sol = np.linalg.solve(A, np.concatenate([-force, np.einsum("i,mij,j->m", xd, constraint.P, xd)]))
         return sol[:n], sol[n:]
 
-    z, lam[0] = accelerations(parts(0, d0, v0)[0], d0, v0)
-    a = z.copy()
+    if len(start) == 2 or jumps[0]:  # consistent accelerations at the start, and at a law's jump
+        z, lam[0] = accelerations(parts(0, d[0], v[0])[0] if not jumps[0] else
+                                  C_r[0] @ v[0] + K_r[0] @ d[0] - f_r[0] + sum(term.force(d[0]) for term in forces),
+                                  d[0], v[0])
+        a = z.copy()
+    else:
+        a, z, lam[0] = start[2], start[3], start[4]
     alpha_b, beta_b = baumgarte if baumgarte else (0.0, 0.0)
     restart = {int(k): j for j, k in enumerate(np.flatnonzero(jumps))}
     for k in range(len(grid) - 1):
         h = grid[k + 1] - grid[k]
-        if k in restart and k > 0:  # a load or motion law jumps here: accelerations from the right-limit equations
+        if k in restart and k > 0:  # a law jumps at this node: accelerations from the right-limit equations
             j = restart[k]
             force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k]) for term in forces)
             z, lam[k] = accelerations(force, d[k], v[k])
@@ -109,17 +115,17 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
             step = np.linalg.solve(J, -r)
             zn, ln = zn + step[:n], ln + step[n:]
             if not np.all(np.isfinite(step)):
-                return d[: k + 1], v[: k + 1], k, f"non-finite state after t = {grid[k]:.6g} s", lam[: k + 1]
+                return Segment(d[: k + 1], v[: k + 1], None, f"non-finite state after t = {grid[k]:.6g} s")
             change = np.abs(step[:n]).max() / (np.abs(zn).max() + 1e-300)
             if change <= NEWTON_TOL or (change <= ROUNDOFF_TOL and change > 0.5 * last):
                 break
             last = change
         else:
-            return d[: k + 1], v[: k + 1], k, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s", lam[: k + 1]
+            return Segment(d[: k + 1], v[: k + 1], None, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s")
         a = ca * zn + ac
         d[k + 1], v[k + 1], lam[k + 1] = bd + h * h * beta * a, bv + h * gamma * a, ln
         z = zn
-    return d, v, len(grid) - 1, "", lam
+    return Segment(d, v, (d[-1], v[-1], a, z, lam[-1]))
 
 
 def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
@@ -127,7 +133,8 @@ def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.nd
                     baumgarte: tuple[float, float] | None) -> Solution:
     """Step doubling over `_run`; constraint and the nonlinear elastic forces in the integration coordinates;
     baumgarte: (alpha, beta) or None."""
-    def run(grid):
-        return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, forces, baumgarte)
+    def march(nodes, state):
+        return _run(eqs, motion, nodes, (d0, v0) if state is None else state, settings.rho_inf, constraint, forces,
+                    baumgarte)
 
-    return step_doubling(run, t_out, motion.breakpoints, settings)
+    return step_doubling(march, t_out, motion.breakpoints, settings)

@@ -2,16 +2,21 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .coupled import CoupledSystem, excited_coordinates, rest_frequencies
 from .coupled_alpha import coupled_alpha
 from .free_base import FreeBase, rotation_vector
-from .integrators import METHODS, Settings
+from .integrators import METHODS
 from .model import Model
 from .newton_alpha import nonlinear_alpha
+from .step_control import Settings
+
+#: Deflection (fraction of the beam length) beyond which a model linear in the deformation is outside its
+#: range: the foreshortening and the rotation of the sections are then no longer small (docs/derivation.md 1).
+MODEL_RANGE = 0.05
 
 
 @dataclass
@@ -19,9 +24,11 @@ class Result:
     """A run's history and diagnostics.
 
     t: (nt,) s; q, q_dot: (nt, nu) modal coordinates and rates; tip: (nt, 4) tip u1, u2, u3 (m)
-    and theta1 (rad); constraint_residual: (nt,) max-norm of A q; status: "completed" or a sentence
-    saying where and why the run stopped; stats: solver statistics; base: for a free base, the
-    arrays of `base_history` (angular velocity, position, attitude, energy, angular momentum).
+    and theta1 (rad); constraint_residual: (nt,) max-norm of A q; status: "completed" (the run
+    reached t_end) or a sentence saying where and why the run stopped; stats: solver statistics;
+    base: for a free base, the arrays of `base_history` (angular velocity, position, attitude,
+    energy, angular momentum); warnings: sentences about a completed run that is doubtful (the
+    tolerance not met at the refinement cap, deflections beyond the model's range).
     """
 
     t: np.ndarray
@@ -32,6 +39,7 @@ class Result:
     status: str
     stats: dict
     base: dict | None = None
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -73,6 +81,16 @@ def _status(sol, tip, length):
     last = int(np.argmax(invalid))
     return (f"stopped at t = {sol.t[max(last - 1, 0)]:.6g} s: the tip displacement exceeds the beam length at "
             f"t = {sol.t[last]:.6g} s, far outside the small-deformation model (an unstable or divergent response)"), last
+
+
+def _warnings(sol, tip, length: float) -> list[str]:
+    """The solver's warnings, and one if the tip leaves the model's range."""
+    out = list(sol.warnings)
+    peak = float(np.linalg.norm(tip[:, 1:3], axis=1).max() / length) if len(tip) else 0.0
+    if peak > MODEL_RANGE:
+        out.append(f"the tip deflects by {100 * peak:.1f} % of the beam length, beyond the {100 * MODEL_RANGE:.0f} % "
+                   "where a model linear in the deformation holds: the results are outside the model's range")
+    return out
 
 
 def _stats(model, method, sol, integrated, wall):
@@ -149,7 +167,8 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     tip = model.tip.deformation(q)
     status, rows = _status(sol, tip, model.beam.length)
     stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": coupling is not None}
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats,
+                  warnings=_warnings(sol, tip[:rows], model.beam.length))
 
 
 FREE_METHODS = ("generalized_alpha",)
@@ -197,7 +216,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats, history)
+    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats,
+                  history, _warnings(sol, tip[:rows], model.beam.length))
 
 
 def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:

@@ -1,0 +1,241 @@
+"""Step control of the fixed-step integrators: step grids, step doubling, outputs kept as the march goes.
+
+A fixed-step integrator is given to `step_doubling` as a `march(nodes, state) -> Segment`: it
+advances `state` (the integrator's state at nodes[0]; None: the initial state) over the nodes and
+returns the coordinates and rates at the nodes it reached, the state at the last of them, and a
+message when it stopped early. `step_doubling` feeds it the step grid in chunks of at most `CHUNK`
+steps, interpolates the outputs inside each chunk and then drops the chunk: a run holds
+O(CHUNK + outputs) numbers whatever its number of steps (docs/derivation.md section 7.3).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+CHUNK = 2048  # steps per chunk of the march
+MAX_HALVINGS = 8  # refinement cap of step doubling: the step goes down to h0 / 2^8 at most
+
+
+@dataclass
+class Solution:
+    """Integrated coordinates at the output times.
+
+    t: (nt,) s; d, v: (nt, n) coordinates and their rates; status 0 = success (the run reached
+    t_end), -1 = stopped early; message: how it ended; steps: steps of the final run (None for
+    SciPy's methods, which do not report it); rhs_evaluations: steps of all runs (SciPy: function
+    evaluations); step: the final step (s) or None; error_estimate: max estimated error / tolerance
+    of the last comparison, or None; attitude: (nt, 3, 3) base attitude (columns a1, a2, a3 in N)
+    for a free base, else None; warnings: sentences about a run that completed but is doubtful.
+    """
+
+    t: np.ndarray
+    d: np.ndarray
+    v: np.ndarray
+    status: int
+    message: str
+    steps: int | None
+    rhs_evaluations: int
+    step: float | None = None
+    error_estimate: float | None = None
+    attitude: np.ndarray | None = None
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Numerical settings (see docs/scenarios.md).
+
+    rtol: relative tolerance (fraction of the peak of each observed output over the whole history);
+    atol: absolute tolerance of the observed outputs (m: `simulate` observes the tip displacements
+        and the tip twist times the section's polar radius of gyration); the SciPy methods take
+        rtol and atol as solve_ivp does (local error of each coordinate and rate);
+    step: fixed step of generalized_alpha (s), None = chosen by step doubling;
+    rho_inf: spectral radius at infinity of generalized_alpha (0 <= rho_inf <= 1);
+    initial_step: first step tried by step doubling (s); None = chosen by `simulate` from the model;
+    max_halvings: refinement cap of step doubling (the smallest step tried is initial_step / 2^max_halvings);
+    observe: maps coordinates (nt, n) to the observed outputs (nt, k) used for error control;
+    confirm: accept before the refinement cap only after two successive estimates within the
+        tolerance (set for nonlinear problems, whose frequencies grow with the amplitude: two
+        too-long steps can damp the same oscillation out and agree).
+    """
+
+    rtol: float = 1e-2
+    atol: float = 1e-6
+    step: float | None = None
+    rho_inf: float = 0.8
+    initial_step: float | None = None
+    max_halvings: int = MAX_HALVINGS
+    observe: Callable[[np.ndarray], np.ndarray] | None = None
+    confirm: bool = False
+
+
+@dataclass
+class Segment:
+    """What a march over a chunk of nodes returns.
+
+    d, v: (k + 1, n) coordinates and rates at the first k + 1 nodes of the chunk (k steps done);
+    state: the integrator's state at the last of them (to resume from); message: "" when every
+    step of the chunk was done, else why the march stopped; R: (k + 1, 3, 3) base attitudes at the
+    nodes (free base) or None.
+    """
+
+    d: np.ndarray
+    v: np.ndarray
+    state: object
+    message: str = ""
+    R: np.ndarray | None = None
+
+
+def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
+    """(alpha_m, alpha_f, gamma, beta) of generalized-alpha for the spectral radius rho_inf (docs/derivation.md eq. 7.2)."""
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 - am + af
+    beta = 0.25 * (1.0 - am + af) ** 2
+    return am, af, gamma, beta
+
+
+def _segments(t_end: float, h: float, breakpoints, refine: int) -> list[tuple[float, float, int]]:
+    """(start, end, steps) of the stretches between breakpoints: refine * ceil(length / h) equal steps each,
+    so the grid of refine = 2 contains the grid of refine = 1."""
+    edges = [0.0] + sorted(b for b in breakpoints if 0.0 < b < t_end) + [t_end]
+    return [(a, b, refine * max(1, int(np.ceil((b - a) / h - 1e-9)))) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def step_count(t_end: float, h: float, breakpoints, refine: int = 1) -> int:
+    """Number of steps of the grid of `grid_chunks`."""
+    return sum(n for _, _, n in _segments(t_end, h, breakpoints, refine))
+
+
+def grid_chunks(t_end: float, h: float, breakpoints, refine: int = 1, size: int = CHUNK) -> Iterator[np.ndarray]:
+    """The nodes 0 = t_0 < ... < t_N = t_end (steps <= h / refine, on every breakpoint inside) in chunks.
+
+    Each chunk has at most `size` steps and starts at the last node of the one before; no chunk
+    spans a breakpoint, so a march can take the left limit of a law at a chunk's last node.
+    """
+    for a, b, n in _segments(t_end, h, breakpoints, refine):
+        for i in range(0, n, size):
+            j = min(i + size, n)
+            nodes = a + (b - a) * np.arange(i, j + 1) / n
+            nodes[-1] = b if j == n else nodes[-1]
+            yield nodes
+
+
+def hermite(nodes: np.ndarray, d: np.ndarray, v: np.ndarray, t: np.ndarray):
+    """d and v at the times t (within [nodes[0], nodes[-1]]) by cubic Hermite interpolation of (d, v) at the nodes.
+
+    Written out rather than taken from scipy.interpolate, whose import costs start-up to every run.
+    Interpolation error O(h^4) in d, O(h^3) in v. Returns (d(t), v(t)) and the index of each t's step.
+    """
+    last = len(d) - 1
+    if last < 1:
+        return np.repeat(d[:1], len(t), axis=0), np.repeat(v[:1], len(t), axis=0), np.zeros(len(t), int)
+    i = np.clip(np.searchsorted(nodes[: last + 1], t, side="right") - 1, 0, last - 1)
+    h = (nodes[i + 1] - nodes[i])[:, None]
+    s = (t - nodes[i])[:, None] / h
+    d0, d1, v0, v1 = d[i], d[i + 1], v[i] * h, v[i + 1] * h
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    value = h00 * d0 + h10 * v0 + h01 * d1 + h11 * v1
+    slope = ((6 * s**2 - 6 * s) * (d0 - d1) + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1) / h
+    return value, slope, i
+
+
+@dataclass
+class _Run:
+    """One fixed-step run, kept at the output times: t, d, v (, R) of the outputs reached; steps; message;
+    reached: the time of the last node reached (s)."""
+
+    t: np.ndarray
+    d: np.ndarray
+    v: np.ndarray
+    R: np.ndarray | None
+    steps: int
+    message: str
+    reached: float
+
+
+def march_outputs(march: Callable[[np.ndarray, object], Segment], chunks, t_out: np.ndarray,
+                  rotation: np.ndarray | None = None) -> _Run:
+    """March over the chunks of nodes and keep only the outputs at t_out (ascending, from the first node).
+
+    rotation: the columns of d that are base rotation increments (rad) when the march returns
+    attitudes: the attitude at an output is the node's turned by the interpolated increment.
+    """
+    from .free_base import rotation_from_vector
+
+    d_out = v_out = R_out = None
+    filled, steps, state, message, reached = 0, 0, None, "", float(t_out[0])
+    for nodes in chunks:
+        seg = march(nodes, state)
+        k = len(seg.d) - 1
+        steps, state, reached = steps + k, seg.state, float(nodes[k])
+        if d_out is None:
+            d_out, v_out = np.empty((len(t_out), seg.d.shape[1])), np.empty((len(t_out), seg.d.shape[1]))
+            R_out = None if seg.R is None else np.empty((len(t_out), 3, 3))
+        upto = int(np.searchsorted(t_out, reached + 1e-12 * max(abs(reached), 1.0), side="right"))
+        if upto > filled:
+            t = t_out[filled:upto]
+            d_out[filled:upto], v_out[filled:upto], i = hermite(nodes[: k + 1], seg.d, seg.v, t)
+            if seg.R is not None:
+                phi = np.zeros((len(t), 3))
+                phi[:, rotation] = d_out[filled:upto, : len(rotation)] - seg.d[i, : len(rotation)]
+                R_out[filled:upto] = seg.R[i] @ rotation_from_vector(phi)
+            filled = upto
+        if seg.message:
+            message = seg.message
+            break
+    return _Run(t_out[:filled], d_out[:filled], v_out[:filled], None if R_out is None else R_out[:filled], steps,
+                message, reached)
+
+
+def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndarray, breakpoints, settings: Settings,
+                  rotation: np.ndarray | None = None) -> Solution:
+    """Run on grids of step h0, h0/2, ... until the observed outputs change by less than the tolerance.
+
+    march: see the module docstring; each run starts from the initial state (state None). The
+    estimate is the largest change of an observed output at the output times from the last run
+    to this one, in units of its tolerance rtol * (its peak over the history) + atol: a global
+    criterion on the whole history (docs/derivation.md section 7.3). It is accepted when within
+    the tolerance (with `confirm`, twice in a row, unless the refinement cap is reached). A run
+    that reaches t_end has status 0: if the tolerance is not met at the cap, it completes with a
+    warning giving the estimate. A run that stops early is retried with the next smaller step
+    while that gets further (by 1 % of t_end); otherwise its failure is reported.
+    """
+    t_end = float(t_out[-1])
+    observe = settings.observe or (lambda d: d)
+    h0 = settings.step or min(settings.initial_step or t_end / 100.0, t_end)
+    levels = settings.max_halvings + 1 if settings.step is None else 1
+    evaluations, previous, err, stopped = 0, None, None, -np.inf
+
+    def solution(run, status, message, h, warnings=()):
+        return Solution(run.t, run.d, run.v, status, message, run.steps, evaluations, h, err, run.R, list(warnings))
+
+    for halving in range(levels):
+        h = h0 / 2**halving
+        run = march_outputs(march, grid_chunks(t_end, h0, breakpoints, 2**halving), t_out, rotation)
+        evaluations += run.steps + 1
+        if run.message:
+            # a step too long for the Newton iteration or for stability stops early: refine and retry,
+            # unless the finer step got no further (then the response itself diverges)
+            if settings.step is None and halving < levels - 1 and run.reached > stopped + 0.01 * t_end:
+                previous, stopped = None, run.reached
+                continue
+            return solution(run, -1, f"generalized_alpha with step {h:.4g} s: {run.message}", h)
+        if settings.step:
+            return solution(run, 0, "fixed step", h)
+        y = observe(run.d)
+        if previous is not None:
+            tol = settings.rtol * np.abs(y).max(axis=0) + settings.atol
+            # The change from h to h/2 bounds the error of the h/2 solution when the error falls at
+            # least as fast as h (it is 3 times the error for an asymptotic h^2): conservative.
+            last_err, err = err, float((np.abs(y - previous).max(axis=0) / tol).max())
+            confirmed = not settings.confirm or (last_err is not None and last_err <= 1.0) or halving == levels - 1
+            if err <= 1.0 and confirmed:
+                return solution(run, 0, "converged by step doubling", h)
+        previous = y
+    estimate = "no estimate" if err is None else f"estimated error {err:.3g} x tol"
+    warning = (f"step doubling did not reach the tolerance within its cap of {settings.max_halvings} halvings: "
+               f"{estimate} at step {h:.4g} s (raise simulation.rtol, or set simulation.step)")
+    return solution(run, 0, "completed at the refinement cap", h, [warning])

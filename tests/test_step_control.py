@@ -1,0 +1,112 @@
+"""Step control: chunked marching (memory O(outputs)), the acceptance rule, and how a run ends."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from flexbeam import simulate
+from flexbeam import step_control
+from flexbeam.scenario import load, parse
+from flexbeam.step_control import Segment, Settings, grid_chunks, step_count, step_doubling
+
+
+def scenario(name, **sim):
+    raw, label = load(name)
+    raw["simulation"].update(sim)
+    return parse(raw, label)
+
+
+def run(sc, **settings):
+    return simulate(sc.model, sc.t_end, sc.output_step, sc.method, replace(sc.settings, **settings))
+
+
+def test_grid_chunks_cover_the_grid_and_its_breakpoints():
+    chunks = list(grid_chunks(1.0, 0.1, (0.25,), refine=2, size=3))
+    assert all(len(c) <= 4 for c in chunks)
+    assert all(a[-1] == b[0] for a, b in zip(chunks, chunks[1:]))  # each starts where the last ended
+    nodes = np.concatenate([c[:-1] for c in chunks] + [chunks[-1][-1:]])
+    assert nodes[0] == 0.0 and nodes[-1] == 1.0 and 0.25 in nodes
+    assert len(nodes) - 1 == step_count(1.0, 0.1, (0.25,), refine=2) == 2 * (3 + 8)
+    assert np.diff(nodes).max() <= 0.05 + 1e-15
+    assert any(c[-1] == 0.25 for c in chunks)  # no chunk spans the breakpoint
+
+
+@pytest.mark.parametrize("name, sim", [("spinup", {"step": 0.02}), ("strip", {"t_end": 0.02})])
+def test_a_march_in_chunks_equals_one_march(monkeypatch, name, sim):
+    """The state carried from chunk to chunk is the whole integrator state: chunking changes nothing.
+
+    spinup: the compiled linear loop; strip: the Newton path with the nonlinear constraint.
+    """
+    sc = scenario(name, **sim)
+    whole = run(sc)
+    monkeypatch.setattr(step_control, "CHUNK", 7)
+    chunked = run(sc)
+    assert whole.ok and chunked.ok and len(whole.t) == len(chunked.t)
+    peak = np.abs(whole.q).max()
+    assert np.abs(chunked.q - whole.q).max() <= 1e-12 * peak
+    assert np.abs(chunked.tip - whole.tip).max() <= 1e-12 * np.abs(whole.tip).max()
+
+
+def _march_with_error(c, stop_coarser_than=None):
+    """A march whose outputs are sin t plus an error c h^2 (h: the step of the nodes), rates cos t; when the
+    step is coarser than `stop_coarser_than`, it stops at t = 1 - 5 h (further as the step falls), or at
+    t = 0.5 whatever the step when that is 0."""
+    def march(nodes, state):
+        h = nodes[1] - nodes[0]
+        end = 0.5 if stop_coarser_than == 0.0 else 1.0 - 5 * h
+        keep = nodes if stop_coarser_than is None or h <= stop_coarser_than else nodes[nodes <= end + 1e-12]
+        d = (np.sin(keep) + c * h * h)[:, None]
+        message = "" if len(keep) == len(nodes) else "stopped"
+        return Segment(d, np.cos(keep)[:, None], None, message)
+    return march
+
+
+T_OUT = np.linspace(0.0, 1.0, 11)
+
+
+def test_step_doubling_accepts_the_first_estimate_within_tolerance():
+    # error c h^2: the change from h to h/2 is 0.75 c h^2; tolerance rtol * peak(sin) = 1e-3 * sin(1)
+    settings = Settings(rtol=1e-3, atol=0.0, initial_step=0.1)
+    sol = step_doubling(_march_with_error(1.0), T_OUT, (), settings)
+    h = sol.step
+    assert sol.status == 0 and sol.message == "converged by step doubling" and not sol.warnings
+    assert 0.75 * (2 * h) ** 2 <= 1e-3 * np.sin(1.0) < 0.75 * (4 * h) ** 2
+    peak = np.sin(1.0) + h * h  # the observed output's peak, error included
+    assert sol.error_estimate == pytest.approx(0.75 * (2 * h) ** 2 / (1e-3 * peak))
+
+
+def test_confirmation_is_not_asked_beyond_the_cap():
+    """With `confirm`, an estimate within tolerance at the refinement cap is a success (not a failure)."""
+    settings = Settings(rtol=1e-3, atol=0.0, initial_step=0.1)
+    first = step_doubling(_march_with_error(1.0), T_OUT, (), settings).step  # the first estimate within tolerance
+    level = round(np.log2(0.1 / first))
+    confirm = replace(settings, confirm=True)
+    capped = step_doubling(_march_with_error(1.0), T_OUT, (), replace(confirm, max_halvings=level))
+    assert capped.status == 0 and capped.message == "converged by step doubling" and not capped.warnings
+    assert capped.step == first
+    confirmed = step_doubling(_march_with_error(1.0), T_OUT, (), replace(confirm, max_halvings=level + 3))
+    assert confirmed.step == first / 2  # below the cap, two estimates within tolerance are needed
+
+
+def test_a_run_that_reaches_t_end_is_completed_with_a_warning_at_the_cap():
+    settings = Settings(rtol=1e-9, atol=0.0, initial_step=0.1, max_halvings=3)
+    sol = step_doubling(_march_with_error(1.0), T_OUT, (), settings)
+    assert sol.status == 0 and len(sol.t) == len(T_OUT)
+    assert len(sol.warnings) == 1 and "did not reach the tolerance" in sol.warnings[0]
+    assert f"{sol.error_estimate:.3g} x tol" in sol.warnings[0] and sol.error_estimate > 1.0
+
+
+def test_a_march_that_stops_is_refined_then_reported():
+    retried = step_doubling(_march_with_error(1.0, stop_coarser_than=0.03), T_OUT, (),
+                            Settings(rtol=1e-3, atol=0.0, initial_step=0.1))
+    assert retried.status == 0 and retried.step <= 0.03
+    stopped = step_doubling(_march_with_error(1.0, stop_coarser_than=0.0), T_OUT, (),
+                            Settings(rtol=1e-3, atol=0.0, initial_step=0.1))
+    assert stopped.status == -1 and "stopped" in stopped.message and stopped.t[-1] == 0.5
+
+
+def test_simulate_reports_the_cap_as_a_warning_not_a_stop():
+    sc = scenario("spinup")
+    result = run(sc, rtol=1e-9, max_halvings=1)
+    assert result.ok and result.t[-1] == pytest.approx(sc.t_end)
+    assert any("did not reach the tolerance" in w for w in result.warnings)
