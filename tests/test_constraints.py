@@ -50,7 +50,7 @@ def test_baumgarte_drives_a_violation_to_zero_at_its_rate():
 
     from conftest import at_rest
 
-    model = build(natural_conditions="constrained", constraint_method="baumgarte", motion=at_rest())
+    model = build(natural_conditions="constrained", constraint_method="baumgarte", motion=at_rest(), torsion_bending="linear")
     q0 = np.random.default_rng(1).normal(scale=1e-3, size=model.basis.size)
     t = np.linspace(0.0, 1.0, 11)
     sol = generalized_alpha(model.equations, model.motion, t, q0, np.zeros_like(q0), Settings(step=1e-3, rho_inf=1.0))

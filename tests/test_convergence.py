@@ -43,7 +43,9 @@ def test_rigid_limit(factor):
 def test_error_control_measures_the_twist_as_a_length():
     """A 3D motion whose twist is only the rotatory-inertia one (about 1e-5 rad): the unresolved
     torsion mode (470 rad/s) must not stall step doubling; the twist counts as the displacement it
-    causes at the section's polar radius of gyration (3 cm here), against atol = 1e-6 m."""
+    causes at the section's polar radius of gyration (3 cm here), against atol = 1e-6 m. The linear
+    torsion-bending model: its twist is then only the rotatory-inertia one (the deflections, 40 % of
+    the length, are far outside the model's range, where the second-order coupling twists by 0.08 rad)."""
     from flexbeam import ChainStep, Law, PrescribedMotion
 
     motion = PrescribedMotion((
@@ -51,6 +53,6 @@ def test_error_control_measures_the_twist_as_a_length():
         ChainStep(translate=(1.0, 0.0, 0.0)),
         ChainStep(rotate=3, law=Law("constant_rate", {"rate": 1.0})),
     ))
-    r = simulate(build(motion=motion), 20.0, 0.05)
+    r = simulate(build(motion=motion, torsion_bending="linear"), 20.0, 0.05)
     assert r.ok, r.status
     assert np.abs(r.tip[:, 3]).max() < 1e-4

@@ -107,7 +107,7 @@ def test_lateral_torsional_buckling_of_a_cantilever():
     beam = Beam(length=L, mass_per_length=1.0, area=1e-3, youngs_modulus=2e11, shear_modulus=8e10,
                 I2=1e-8, I3=1e-4, torsion_constant=2e-8)
     basis = ModalBasis(L, 1, 10, 8)
-    model = Model.build(beam, basis, PrescribedMotion(()), torsion_bending=True)
+    model = Model.build(beam, basis, PrescribedMotion(()), torsion_bending="second_order")
     Z = null_space_basis(basis, model.constraints)
     K0 = Z.T @ model.integrals.stiffness @ Z
     coupling = model.torsion_bending.map(Z)

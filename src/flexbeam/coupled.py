@@ -92,7 +92,7 @@ class CoupledSystem:
 def excited_coordinates(eqs: MotionEquations, momenta: Momenta, base: FreeBase, initial: np.ndarray) -> np.ndarray:
     """Indices of the deformation coordinates that can move with this free base.
 
-    The motion features that can be non-zero follow from the free degrees of freedom; coordinates
+    The motion features that can be non-zero follow from the free degrees of freedom and gravity; coordinates
     coupled to nothing forced, to no base equation and to no initially displaced coordinate stay
     exactly zero (e.g. out-of-plane bending and twist of a symmetric beam on a base turning about
     a3) and are dropped, as for prescribed motion (`MotionEquations.excited`).
@@ -110,6 +110,17 @@ def excited_coordinates(eqs: MotionEquations, momenta: Momenta, base: FreeBase, 
         if len(rot) == 3 or (len(rot) == 1 and (reach.sum() > 1 or not reach[rot[0]])):
             reach[:] = True  # a base turning about r carries the inertial directions normal to r around
         a_O = a_O + reach * rng.uniform(0.5, 1.5, 3)
+    g = np.asarray(base.gravity, float)
+    if np.any(g):  # gravity acts as an acceleration -g of the base, in A components R^T g (R(0) = I)
+        if len(rot) == 0:
+            along = g != 0
+        elif len(rot) == 1:  # turning about r keeps g's component along r and turns the rest in the plane normal to r
+            r = rot[0]
+            along = np.full(3, np.any(np.delete(g, r) != 0))
+            along[r] = g[r] != 0
+        else:
+            along = np.ones(3, bool)
+        a_O = a_O + along * rng.uniform(0.5, 1.5, 3)
     pairs = w[_PAIR_I] * w[_PAIR_J]
     loads = np.ones(3 * len(base.beam_loads))  # a beam load may act along any base axis
     features = np.concatenate([wd, pairs, a_O, loads])[None]

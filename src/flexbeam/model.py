@@ -17,10 +17,9 @@ from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
 from .nonlinear_strain import NonlinearStrain
+from .options import ModelOptions, resolve
 from .torsion_bending import TorsionBending
 from .tip_body import TipBody
-
-CONSTRAINT_METHODS = ("elimination", "baumgarte")
 
 
 def own_modes(basis: ModalBasis, Z: np.ndarray, M: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -73,14 +72,15 @@ class Model:
     equations: the deformation equations in the integration coordinates eta; q = transform @ eta.
     momenta: for a free base, the momentum tensors of docs/derivation.md eq. 9.2-9.3 in q, to
         second degree (the equations use them truncated when base_equations = "linear"); else None.
-    formulation: aigc | igc | nsd | linear (flexbeam.formulations);
+    options: the resolved options (flexbeam.options.ModelOptions): ends, formulation (aigc | igc |
+        nsd | linear, flexbeam.formulations), torsion-bending coupling, constraint method;
     nonlinear_constraints: constraints nonlinear in q (u1(L) = 0 of a tip held to the base, AIGC), in q;
     strain: the NSD formulation's nonlinear axial strain energy, in q; else None;
     torsion_bending: the second-order torsion-bending coupling (cubic strain energy), in q; else None;
     mass: the modal mass matrix in q (beam and tip body);
-    constraint_method, baumgarte: how the constraints are solved (linear ones are eliminated whenever
+    How the constraints are solved (options.constraint_method): linear ones are eliminated whenever
         there are nonlinear terms; the nonlinear constraints then by "elimination" = index-3
-        generalized-alpha, satisfied to the Newton tolerance, or by Baumgarte (alpha, beta), 1/s).
+        generalized-alpha, satisfied to the Newton tolerance, or by Baumgarte (alpha, beta), 1/s.
     frequencies: natural frequencies (rad/s) of the constrained beam with the base at rest,
         ascending (from the full modal equations with the constraints eliminated, whatever the
         constraint method).
@@ -95,14 +95,11 @@ class Model:
     transform: np.ndarray
     tip: Station
     frequencies: np.ndarray
+    options: ModelOptions
     momenta: Momenta | None = None
-    formulation: str = "aigc"
     nonlinear_constraints: NonlinearConstraints | None = None
     strain: NonlinearStrain | None = None
     torsion_bending: TorsionBending | None = None
-    constraint_method: str = "elimination"
-    baumgarte: tuple[float, float] = (10.0, 10.0)
-    tip_held: bool = False
     mass: np.ndarray | None = None
 
     @classmethod
@@ -111,17 +108,16 @@ class Model:
         beam: Beam,
         basis: ModalBasis,
         motion: PrescribedMotion | FreeBase,
-        root: str = "clamped",
-        tip: str = "free",
-        natural_conditions: str = "natural",
-        constraint_method: str = "elimination",
-        baumgarte_alpha: float = 10.0,
-        baumgarte_beta: float = 10.0,
-        formulation: str = "aigc",
         damping: Damping | None = None,
         tip_body: TipBody | None = None,
-        torsion_bending: bool = False,
+        **options,
     ) -> "Model":
+        """Build the model; options: the fields of flexbeam.options.ModelOptions (root, tip,
+        natural_conditions, formulation, torsion_bending, constraint_method, baumgarte_alpha,
+        baumgarte_beta), with its defaults. A combination that is refused raises ModelError."""
+        opts = resolve(ModelOptions(**options), basis.axial, basis.torsion, isinstance(motion, FreeBase),
+                       tip_body is not None)
+        formulation, root, tip = opts.formulation, opts.root, opts.tip
         form = FORMULATIONS[formulation]
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
         full = MotionEquations.build(integrals)
@@ -131,18 +127,18 @@ class Model:
         if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
             terms = [load.unit_terms(basis, form.foreshortening, form.second_order) for load in loads]
             full = full.with_features(np.concatenate([k for k, _ in terms]), np.concatenate([f for _, f in terms]))
-        constraints, nonlinear = boundary_constraints(basis, root, tip, natural_conditions, form.nonlinear_tip_u1)
+        constraints, nonlinear = boundary_constraints(basis, root, tip, opts.natural_conditions, form.nonlinear_tip_u1)
         Z0 = null_space_basis(basis, constraints)  # orthonormal
         if damping is not None and not damping.off:
             full = replace(full, damping0=damping.matrix(full.mass, integrals.stiffness, Z0))
         Z = Z0 @ own_modes(basis, Z0, full.mass, integrals.stiffness) if form.modes_as_basis else Z0
         # linear constraints are eliminated with nonlinear terms, and IGC has none left (its basis satisfies them)
-        coupling = TorsionBending.build(basis, beam) if torsion_bending and "theta1" in basis.slices else None
+        coupling = TorsionBending.build(basis, beam) if opts.torsion_bending == "second_order" else None
         nonlinear_terms = nonlinear is not None or form.nonlinear_strain or coupling is not None
-        if constraint_method == "elimination" or nonlinear_terms or form.modes_as_basis:
+        if opts.constraint_method == "elimination" or nonlinear_terms or form.modes_as_basis:
             eqs, transform = eliminate(full, Z)
         else:
-            eqs, transform = baumgarte(full, constraints, baumgarte_alpha, baumgarte_beta)
+            eqs, transform = baumgarte(full, constraints, opts.baumgarte_alpha, opts.baumgarte_beta)
         Zr = Z if nonlinear is None else Z @ null_space(nonlinear.c @ Z)  # at rest, u1(L) = 0 is s(L) = 0
         w2 = eigh(Zr.T @ integrals.stiffness @ Zr, Zr.T @ full.mass @ Zr, eigvals_only=True)
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
@@ -152,8 +148,22 @@ class Model:
                                     motion.root_position)
         strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
         return cls(beam, basis, motion, constraints, integrals, eqs, transform,
-                   Station.at(basis, beam.length, form.foreshortening), frequencies, momenta, formulation, nonlinear,
-                   strain, coupling, constraint_method, (baumgarte_alpha, baumgarte_beta), tip != "free", full.mass)
+                   Station.at(basis, beam.length, form.foreshortening), frequencies, opts, momenta, nonlinear,
+                   strain, coupling, full.mass)
+
+    @property
+    def formulation(self) -> str:
+        return self.options.formulation
+
+    @property
+    def tip_held(self) -> bool:
+        return self.options.tip_held
+
+    @property
+    def baumgarte(self) -> tuple[float, float] | None:
+        """(alpha, beta) in 1/s when the nonlinear constraints are solved by Baumgarte's method, else None."""
+        o = self.options
+        return (o.baumgarte_alpha, o.baumgarte_beta) if o.constraint_method == "baumgarte" else None
 
     def base_momenta(self) -> Momenta:
         """The momentum tensors of the base equations in the integration coordinates eta (free base only):

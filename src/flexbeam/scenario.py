@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 
@@ -21,9 +21,10 @@ from .damping import Damping
 from .formulations import FORMULATIONS
 from .free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
 from .integrators import METHODS, Settings
-from .model import CONSTRAINT_METHODS, Model
+from .model import Model
 from .modes import ModalBasis
 from .motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
+from .options import CONSTRAINT_METHODS, ModelError, ModelOptions, resolve
 from .tip_body import TipBody
 
 
@@ -336,20 +337,6 @@ def variant(raw: dict, **model) -> dict:
     return {**raw, "model": {**raw.get("model", {}), **model}}
 
 
-def _torsion_bending(r, model_t: dict, formulation: str, modes: dict, kind: str) -> str:
-    """model.torsion_bending: "second_order" (the cubic and quartic torsion-bending strain energy, docs/derivation.md
-    section 13) or "linear". Default: second_order for AIGC in prescribed motion with a twist family."""
-    available = formulation != "linear" and (modes["torsion"] or 0) > 0 and kind == "prescribed"
-    default = "second_order" if available and formulation == "aigc" else "linear"
-    value = r.choice(model_t, "torsion_bending", "model", TORSION_BENDING, default=default)
-    if value == "second_order" and not available:
-        why = ("model.formulation = 'linear' has linear kinematics" if formulation == "linear" else
-               "modes.torsion = 0 switches the twist off" if not modes["torsion"] else
-               "a free base does not have it in this version")
-        r.problems.append(f"model.torsion_bending = 'second_order' is not available here ({why}); expected 'linear'")
-    return value
-
-
 def parse(raw: dict, label: str = "scenario") -> Scenario:
     """Validate a scenario table and build its model; raises ScenarioError listing every problem."""
     r = _Reader()
@@ -404,13 +391,6 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "natural_conditions": r.choice(ends_t, "natural_conditions", "ends", NATURAL_CONDITIONS, default="natural"),
     }
     ends["tip"] = r.choice(ends_t, "tip", "ends", TIP_CONDITIONS)
-    if tip_body is not None and ends["tip"] != "free":
-        r.problems.append(f"tip_body needs ends.tip = 'free' (the body is the tip), got {ends['tip']!r}")
-    if tip_body is not None and ends["natural_conditions"] == "constrained":
-        r.problems.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
-                          "force conditions non-zero, which the constrained conditions would impose as zero")
-    if ends["tip"] in ("clamped", "pinned") and modes["axial"] < 1:
-        r.problems.append(f"ends.tip = {ends['tip']!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")
     stations = output_t.get("stations", [])
     if not (isinstance(stations, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in stations)):
         r.problems.append(f"output.stations must be a list of numbers (m along the beam), got {stations!r}")
@@ -452,11 +432,6 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
             motion = replace(motion, beam_loads=tuple(beam_loads))
         if sim["method"] != "generalized_alpha":
             r.problems.append(f"simulation.method = {sim['method']!r} is not available for a free base; expected 'generalized_alpha'")
-        if tip_body is not None:
-            r.problems.append("tip_body with a free base is not available in this version; expected no [tip_body]")
-        if ends["tip"] in ("clamped", "pinned") or formulation == "nsd":
-            r.problems.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
-                              "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
     elif kind == "prescribed":
         steps, chain_understood = _chain(r, motion_t, t_end)
         gravity = r.vector(motion_t, "gravity", "motion", 3, default=[0.0, 0.0, 0.0]) or [0.0, 0.0, 0.0]
@@ -464,12 +439,19 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         motion = PrescribedMotion(tuple(steps), tuple(gravity), tuple(beam_loads))
         motion_understood = {"kind": kind, "chain": chain_understood, "gravity": gravity}
 
-    torsion_bending = _torsion_bending(r, model_t, formulation, modes, kind)
+    options = None
+    torsion_bending = r.choice(model_t, "torsion_bending", "model", TORSION_BENDING, default="auto")
+    if None not in (*ends.values(), formulation, kind, sim["constraints"], torsion_bending):
+        try:  # the rules between the options, as Model.build applies them
+            options = resolve(ModelOptions(ends["root"], ends["tip"], ends["natural_conditions"], formulation,
+                                           torsion_bending, sim["constraints"], sim["baumgarte_alpha"] or 0.0,
+                                           sim["baumgarte_beta"] or 0.0),
+                              modes["axial"], modes["torsion"], kind == "free", tip_body is not None)
+        except ModelError as exc:
+            r.problems.extend(exc.problems)
     if r.problems:
         raise ScenarioError(r.problems, label)
-
-    nonlinear = ends["tip"] in ("clamped", "pinned") and formulation == "aigc" or formulation == "nsd"
-    if nonlinear and sim["method"] != "generalized_alpha":
+    if options.generalized_alpha_only and sim["method"] != "generalized_alpha":
         raise ScenarioError([f"simulation.method = {sim['method']!r} cannot integrate nonlinear constraints or strain "
                              f"(tip {ends['tip']!r}, formulation {formulation!r}); expected 'generalized_alpha'"], label)
     understood = {
@@ -478,7 +460,7 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         "ends": ends,
         "motion": motion_understood,
         "simulation": sim,
-        "model": {"formulation": formulation, "torsion_bending": torsion_bending},
+        "model": {"formulation": formulation, "torsion_bending": options.torsion_bending},
         "output": {"stations": [float(x) for x in stations]},
         "damping": damping,
         "beam_loads": loads_understood,
@@ -488,16 +470,9 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
         Beam(**{**beam, "eccentricity": tuple(beam["eccentricity"])}),
         ModalBasis(beam["length"], modes["axial"], modes["lateral"], modes["torsion"]),
         motion,
-        root=ends["root"],
-        tip=ends["tip"],
-        natural_conditions=ends["natural_conditions"],
-        constraint_method=sim["constraints"],
-        baumgarte_alpha=sim["baumgarte_alpha"],
-        baumgarte_beta=sim["baumgarte_beta"],
-        formulation=formulation,
         damping=Damping(**damping),
         tip_body=None if tip_body is None else TipBody(tip_body["mass"], tuple(tip_body["offset"]), tuple(tip_body["inertia"])),
-        torsion_bending=torsion_bending == "second_order",
+        **asdict(options),
     )
     if isinstance(motion, FreeBase):
         independent = model.basis.size - len(model.constraints.names)

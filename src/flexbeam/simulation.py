@@ -152,14 +152,13 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
 
         settings = replace(settings, observe=observe)
-    if nonlinear is not None or strain is not None:  # the Newton generalized-alpha of newton_alpha.py
+    if model.options.generalized_alpha_only:  # the Newton generalized-alpha of newton_alpha.py
         if method != "generalized_alpha":
             raise ValueError(f"method {method!r} is not available with nonlinear constraints or the NSD strain; "
                              "expected generalized_alpha")
-        baum = model.baumgarte if model.constraint_method == "baumgarte" else None
         sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], replace(settings, confirm=True),
                               None if nonlinear is None else nonlinear.select(keep),
-                              [f for f in (strain, coupling) if f is not None], baum)
+                              [f for f in (strain, coupling) if f is not None], model.baumgarte)
     else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
         sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings, coupling)
     wall = time.perf_counter() - start

@@ -1,0 +1,109 @@
+"""The model's options, with their defaults and the rules between them, in one place.
+
+`Model.build` and the scenario files both resolve their options here, so a model built from Python
+and the same scenario built from a file are the same model; run.json records the resolved values.
+What is refused, and why, is listed in docs/scenarios.md ("Combinations"): a combination is refused
+here, where the model is built, never skipped in a run. The messages name the scenario keys (the
+arguments of `Model.build` carry the same names without the table prefix).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
+from .formulations import FORMULATIONS
+
+CONSTRAINT_METHODS = ("elimination", "baumgarte")
+TORSION_BENDING = ("auto", "second_order", "linear")
+
+
+class ModelError(ValueError):
+    """Options that cannot make a model; `problems` lists them, one sentence each."""
+
+    def __init__(self, problems: list[str]):
+        self.problems = problems
+        super().__init__(f"{len(problems)} problem(s) with the model's options:\n" + "\n".join(f"  - {p}" for p in problems))
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """The options of a model (docs/scenarios.md): ends, formulation, second-order torsion-bending coupling,
+    how the constraints are solved (Baumgarte's alpha and beta in 1/s).
+
+    torsion_bending "auto": "second_order" for AIGC in prescribed motion with a twist family, else
+    "linear" (docs/derivation.md section 13).
+    """
+
+    root: str = "clamped"
+    tip: str = "free"
+    natural_conditions: str = "natural"
+    formulation: str = "aigc"
+    torsion_bending: str = "auto"
+    constraint_method: str = "elimination"
+    baumgarte_alpha: float = 10.0
+    baumgarte_beta: float = 10.0
+
+    @property
+    def tip_held(self) -> bool:
+        return self.tip != "free"
+
+    @property
+    def generalized_alpha_only(self) -> bool:
+        """Whether the model has a nonlinear constraint (a tip held to the base, AIGC) or the NSD strain, which
+        only generalized_alpha integrates (the SciPy methods take the torsion-bending coupling)."""
+        form = FORMULATIONS[self.formulation]
+        return (self.tip_held and form.nonlinear_tip_u1) or form.nonlinear_strain
+
+
+def _choice(problems: list[str], key: str, value, options) -> bool:
+    if value not in options:
+        problems.append(f"{key} must be one of: {', '.join(options)}; got {value!r}")
+        return False
+    return True
+
+
+def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, tip_body: bool) -> ModelOptions:
+    """The options with "auto" resolved; raises ModelError listing every combination that is refused.
+
+    axial, torsion: the modal basis's counts of dynamic modes; free_base: the base is a free body;
+    tip_body: a rigid body sits at the tip.
+    """
+    p: list[str] = []
+    ok = all([_choice(p, "ends.root", options.root, ROOT_CONDITIONS),
+              _choice(p, "ends.tip", options.tip, TIP_CONDITIONS),
+              _choice(p, "ends.natural_conditions", options.natural_conditions, NATURAL_CONDITIONS),
+              _choice(p, "model.formulation", options.formulation, tuple(FORMULATIONS)),
+              _choice(p, "model.torsion_bending", options.torsion_bending, TORSION_BENDING),
+              _choice(p, "simulation.constraints", options.constraint_method, CONSTRAINT_METHODS)])
+    for key in ("baumgarte_alpha", "baumgarte_beta"):
+        if not getattr(options, key) >= 0.0:
+            p.append(f"simulation.{key} must be >= 0 (1/s), got {getattr(options, key)!r}")
+    if not ok:
+        raise ModelError(p)
+    formulation = options.formulation
+    available = formulation != "linear" and torsion > 0 and not free_base
+    torsion_bending = options.torsion_bending
+    if torsion_bending == "auto":
+        torsion_bending = "second_order" if available and formulation == "aigc" else "linear"
+    elif torsion_bending == "second_order" and not available:
+        why = ("model.formulation = 'linear' has linear kinematics" if formulation == "linear" else
+               "modes.torsion = 0 switches the twist off" if not torsion else
+               "a free base does not have it in this version")
+        p.append(f"model.torsion_bending = 'second_order' is not available here ({why}); expected 'linear'")
+    if options.tip_held and axial < 1:
+        p.append(f"ends.tip = {options.tip!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")
+    if tip_body and options.tip_held:
+        p.append(f"tip_body needs ends.tip = 'free' (the body is the tip), got {options.tip!r}")
+    if tip_body and options.natural_conditions == "constrained":
+        p.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
+                 "force conditions non-zero, which the constrained conditions would impose as zero")
+    if free_base:
+        if tip_body:
+            p.append("tip_body with a free base is not available in this version (the base momenta do not carry "
+                     "the body); expected no tip body")
+        if options.tip_held or formulation == "nsd":
+            p.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
+                     "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
+    if p:
+        raise ModelError(p)
+    return replace(options, torsion_bending=torsion_bending)
