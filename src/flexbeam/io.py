@@ -30,7 +30,7 @@ def station_columns(model, result: Result, stations) -> tuple[tuple[str, ...], n
     names, values = [], []
     for x in stations:
         names += [f"{c}_at_{x}" for c in ("u1", "u2", "u3", "theta1")]
-        values.append(model.station(float(x)).deformation(result.q))
+        values.append(result.rows(model.station(float(x)).deformation))
     return tuple(names), (np.concatenate(values, axis=1) if values else np.zeros((len(result.t), 0)))
 
 
@@ -75,7 +75,7 @@ def _free_base_diagnostics(result: Result, base) -> dict:
 def run_record(scenario, result: Result, version: str, wall_time: float) -> dict:
     """The content of run.json: the scenario as understood, status, solver statistics, diagnostics."""
     model, n = scenario.model, len(result.t)
-    twist = model.second_order_twist(result.q)
+    twist = None if "theta1" not in model.basis.slices else result.rows(model.second_order_twist)
     record = {
         "flexbeam_version": version,
         "scenario_source": scenario.label,
@@ -104,7 +104,11 @@ def write_results(folder: Path, result: Result, run_info: dict, stations=((), No
     """Write folder/results.csv and folder/run.json; stations: from `station_columns`. Returns the table written."""
     folder.mkdir(parents=True, exist_ok=True)
     names, data = results_table(result, stations)
-    lines = [",".join(names)] + [",".join(f"{v:.10g}" for v in row) for row in data]
-    _atomic_write(folder / "results.csv", "\n".join(lines) + "\n")
+    tmp = folder / ".results.csv.tmp"
+    with tmp.open("w") as f:  # in blocks of rows: a long history is never formatted whole in memory
+        f.write(",".join(names) + "\n")
+        for i in range(0, len(data), 65536):
+            np.savetxt(f, data[i : i + 65536], fmt="%.10g", delimiter=",")
+    os.replace(tmp, folder / "results.csv")
     _atomic_write(folder / "run.json", json.dumps(run_info, indent=2, default=float) + "\n")
     return names, data

@@ -19,21 +19,26 @@ from .step_control import Settings
 MODEL_RANGE = 0.05
 
 
+ROW_BLOCK = 65536  # output rows whose full coordinates are formed at a time
+
+
 @dataclass
 class Result:
     """A run's history and diagnostics.
 
-    t: (nt,) s; q, q_dot: (nt, nu) modal coordinates and rates; tip: (nt, 4) tip u1, u2, u3 (m)
-    and theta1 (rad); constraint_residual: (nt,) max-norm of A q; status: "completed" (the run
-    reached t_end) or a sentence saying where and why the run stopped; stats: solver statistics;
-    base: for a free base, the arrays of `base_history` (angular velocity, position, attitude,
-    energy, angular momentum); warnings: sentences about a completed run that is doubtful (the
-    tolerance not met at the refinement cap, deflections beyond the model's range).
+    t: (nt,) s; eta, eta_dot: (nt, n) the integrated coordinates and rates, q = transform @ eta;
+    tip: (nt, 4) tip u1, u2, u3 (m) and theta1 (rad); constraint_residual: (nt,) max-norm of the
+    constraints; status: "completed" (the run reached t_end) or a sentence saying where and why
+    the run stopped; stats: solver statistics; base: for a free base, the arrays of `base_history`
+    (angular velocity, position, attitude, energy, angular momentum); warnings: sentences about a
+    completed run that is doubtful (the tolerance not met at the refinement cap, deflections beyond
+    the model's range).
     """
 
     t: np.ndarray
-    q: np.ndarray
-    q_dot: np.ndarray
+    eta: np.ndarray
+    eta_dot: np.ndarray
+    transform: np.ndarray
     tip: np.ndarray
     constraint_residual: np.ndarray
     status: str
@@ -44,6 +49,25 @@ class Result:
     @property
     def ok(self) -> bool:
         return self.status == "completed"
+
+    @property
+    def q(self) -> np.ndarray:
+        """(nt, nu) modal coordinates (formed on each access: for long histories, see `rows`)."""
+        return self.eta @ self.transform.T
+
+    @property
+    def q_dot(self) -> np.ndarray:
+        """(nt, nu) modal rates, 1/s."""
+        return self.eta_dot @ self.transform.T
+
+    def rows(self, fn) -> np.ndarray:
+        """fn(q) for q the modal coordinates of each block of ROW_BLOCK rows, concatenated (bounded memory)."""
+        return _rows(fn, self.eta, self.transform)
+
+
+def _rows(fn, eta: np.ndarray, Z: np.ndarray) -> np.ndarray:
+    parts = [fn(eta[i : i + ROW_BLOCK] @ Z.T) for i in range(0, max(len(eta), 1), ROW_BLOCK)]
+    return np.concatenate(parts) if len(parts) > 1 else parts[0]
 
 
 def output_times(t_end: float, output_step: float) -> np.ndarray:
@@ -148,8 +172,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
         stations, scale = model.observed, _observe_scale(model)
 
         def observe(eta):
-            q = eta @ Z.T
-            return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
+            return _rows(lambda q: np.concatenate([s.deformation(q) * scale for s in stations], axis=1), eta, Z)
 
         settings = replace(settings, observe=observe)
     if model.options.generalized_alpha_only:  # the Newton generalized-alpha of newton_alpha.py
@@ -162,12 +185,11 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
         sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings, coupling)
     wall = time.perf_counter() - start
-    q, q_dot = sol.d @ Z.T, sol.v @ Z.T
-    tip = model.tip.deformation(q)
+    tip = _rows(model.tip.deformation, sol.d, Z)
     status, rows = _status(sol, tip, model.beam.length)
     stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": coupling is not None}
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats,
-                  warnings=_warnings(sol, tip[:rows], model.beam.length))
+    return Result(sol.t[:rows], sol.d[:rows], sol.v[:rows], Z, tip[:rows], _rows(model.constraint_residual, sol.d[:rows], Z),
+                  status, stats, warnings=_warnings(sol, tip[:rows], model.beam.length))
 
 
 FREE_METHODS = ("generalized_alpha",)
@@ -198,7 +220,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
         return np.column_stack([L * d[:, :nr], d[:, nr:nb]])
 
     def observe(d):  # and the tip outputs (m)
-        return np.column_stack([model.tip.deformation(d[:, nb:] @ Z.T) * scale, observe_base(d)])
+        return np.column_stack([_rows(model.tip.deformation, d[:, nb:], Z) * scale, observe_base(d)])
 
     sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), settings if settings.observe else replace(settings, observe=observe))
     wall = time.perf_counter() - start
@@ -215,8 +237,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall)
-    return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats,
-                  history, _warnings(sol, tip[:rows], model.beam.length))
+    return Result(sol.t[:rows], sol.d[:rows, nb:], sol.v[:rows, nb:], Z, tip[:rows], model.constraint_residual(q[:rows]),
+                  status, stats, history, _warnings(sol, tip[:rows], model.beam.length))
 
 
 def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:

@@ -214,6 +214,7 @@ def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndar
 
     for halving in range(levels):
         h = h0 / 2**halving
+        run = None  # the last run's outputs go before this one's are made (only its observed outputs are kept)
         run = march_outputs(march, grid_chunks(t_end, h0, breakpoints, 2**halving), t_out, rotation)
         evaluations += run.steps + 1
         if run.message:
