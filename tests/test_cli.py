@@ -5,15 +5,38 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from dataclasses import dataclass
 
+import pytest
+from click.testing import CliRunner
+
+from flexbeam.cli import main
 from flexbeam.scenario import builtin_text
 
 CONTRACT_COLUMNS = ["t", "tip_u1", "tip_u2", "tip_u3", "tip_theta1", "constraint_residual"]
 
 
-def flexbeam(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "flexbeam", *args], capture_output=True, text=True, cwd=cwd)
+@dataclass
+class Exit:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def flexbeam(*args):
+    """The command line in this process (click's runner): exit code, standard output and error."""
+    r = CliRunner().invoke(main, list(args))
+    if r.exception is not None and not isinstance(r.exception, SystemExit):
+        raise r.exception
+    return Exit(r.exit_code, r.stdout, r.stderr)
+
+
+def test_the_installed_command_runs_as_a_process(tmp_path):
+    """The README's command, as a process of its own (the other tests call the CLI in-process)."""
+    out = tmp_path / "spin"
+    p = subprocess.run([sys.executable, "-m", "flexbeam", "run", "spinup", "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert (out / "results.csv").exists() and (out / "run.json").exists()
 
 
 def test_run_builtin_writes_the_contract(tmp_path):
@@ -196,3 +219,16 @@ def test_compare_writes_one_run_per_formulation(tmp_path):
     assert rows["linear"]["status"].startswith("stopped")  # diverges: no geometric stiffening
     bad = flexbeam("compare", "spinup", "--formulations", "aigc,fem", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and "unknown ['fem']" in bad.stderr and not (tmp_path / "x").exists()
+
+
+def test_a_doubtful_run_completes_with_its_warnings(tmp_path):
+    """The tolerance out of reach at the refinement cap: exit 0, every row, the warning on stderr and in run.json."""
+    text = builtin_text("spinup").replace("t_end = 20.0", "t_end = 2.0").replace("[simulation]", "[simulation]\nrtol = 1e-12")
+    out = tmp_path / "o"
+    p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    info = json.loads((out / "run.json").read_text())
+    assert info["status"] == "completed" and len(info["warnings"]) == 1
+    assert "did not reach the tolerance" in info["warnings"][0] and f"warning: {info['warnings'][0]}" in p.stderr
+    assert f"{info['solver']['error_estimate']:.3g} x tol" in info["warnings"][0]
+    assert len(list(csv.reader((out / "results.csv").open()))) == 1 + 201
