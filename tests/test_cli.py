@@ -223,7 +223,7 @@ def test_compare_writes_one_run_per_formulation(tmp_path):
 
 def test_a_doubtful_run_completes_with_its_warnings(tmp_path):
     """The tolerance out of reach at the refinement cap: exit 0, every row, the warning on stderr and in run.json."""
-    text = builtin_text("spinup").replace("t_end = 20.0", "t_end = 2.0").replace("[simulation]", "[simulation]\nrtol = 1e-12")
+    text = builtin_text("spinup").replace("t_end = 20.0", "t_end = 2.0").replace("[simulation]", "[simulation]\nrtol = 1e-12\natol = 1e-15")
     out = tmp_path / "o"
     p = flexbeam("run", str(write(tmp_path, text)), "--out", str(out))
     assert p.returncode == 0, p.stderr
