@@ -75,8 +75,6 @@ def test_every_cell_runs_with_its_terms_or_is_refused(free, formulation, tip):
 def test_what_is_refused():
     """The refusals are the documented ones (docs/scenarios.md), for the API as for a scenario file."""
     none = frozenset()
-    with pytest.raises(ModelError, match="tip_body with a free base"):
-        _build(True, "aigc", "free", frozenset({"tip_body"}))
     with pytest.raises(ModelError, match="torsion_bending = 'second_order' is not available here .a free base"):
         _build(True, "aigc", "free", frozenset({"torsion_bending"}))
     with pytest.raises(ModelError, match="a free base with nonlinear terms"):

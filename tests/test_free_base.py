@@ -278,3 +278,51 @@ def test_beam_tip_force_on_a_free_base():
     impulse = np.trapezoid(moment, t[on], axis=0)
     after = t >= 4.0
     np.testing.assert_allclose(H[after], np.broadcast_to(H[0] + impulse, H[after].shape), atol=2e-3 * np.abs(impulse).max())
+
+
+TIP_BODY = {"mass": 5.0, "offset": [0.3, 0.2, -0.1], "inertia": [1.0, 2.0, 3.0]}
+# the body about A* along a3 (root at A*): m_t ((L + c1)^2 + c2^2) + J3
+J_BODY = 5.0 * ((20.0 + 0.3) ** 2 + 0.2**2) + 3.0
+
+
+def with_tip_body(raw):
+    raw = copy.deepcopy(raw)
+    raw["tip_body"] = dict(TIP_BODY)
+    return raw
+
+
+def test_tip_body_on_a_free_base_rigid_limit():
+    """The base with a rigid beam and the tip body: omega = tau t / J, J the closed-form inertia of
+    base, beam and body about the axis (the body's zeroth-degree momenta); a stiffer beam follows the
+    rigid angle with a difference falling as 1 / E (a static deflection; measured: 33 %, 3.3 %, 0.42 %
+    of the peak angle for E x 1e2, 1e3, 1e4)."""
+    J = J_RIGID + J_BODY
+    angle = []
+    for factor in (1e2, 1e3):
+        raw = with_tip_body(SATELLITE)
+        raw["simulation"]["t_end"] = 40.0
+        raw["beam"]["youngs_modulus"] *= factor
+        r = run(raw)
+        t = r.t
+        np.testing.assert_allclose(r.base["rigid_omega"][:, 2], np.where(t < 5.0, 0.1 * t, 0.5) / J, rtol=1e-12, atol=1e-15)
+        theta = np.where(t < 5.0, 0.05 * t**2, 1.25 + 0.5 * (t - 5.0)) / J
+        angle.append(np.abs(r.base["angle"][:, 2] - theta).max() / theta.max())
+    assert angle[1] < 0.05 and 8.0 < angle[0] / angle[1] < 12.0
+
+
+def test_tip_body_on_a_free_base_conserves():
+    """No load, all six free, a spinning eccentric beam with an offset tip body: the beam equations
+    carry the body through its modal integrals, the base equations through its momenta (two separate
+    code paths); energy and both momenta are conserved to the time discretisation, falling with h
+    (rho_inf = 1: no numerical dissipation; measured 5e-7, 5e-7, 3e-6 at h = 0.05 s, 4 times less at half)."""
+    drifts = []
+    for h in (0.05, 0.025):
+        raw = with_tip_body(satellite(**SPINNING))
+        raw["beam"]["eccentricity"] = [0.01, -0.02]
+        raw["simulation"].update(t_end=60.0, step=h, rho_inf=1.0)
+        r = run(raw)
+        assert r.ok
+        drift = lambda x: np.abs(x - x[0]).max() / np.abs(x[0]).max()  # noqa: E731
+        drifts.append([drift(r.base["energy"]), drift(r.base["angular_momentum"]), drift(r.base["linear_momentum"])])
+    for coarse, fine in zip(*drifts):
+        assert coarse < 5e-6 and fine < 0.5 * coarse

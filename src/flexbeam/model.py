@@ -122,7 +122,8 @@ class Model:
         integrals = build_integrals(basis, beam, form.foreshortening, form.second_order)
         full = MotionEquations.build(integrals)
         if tip_body is not None:  # the body's equations, linear in its (point) integrals, add to the beam's
-            full = full + MotionEquations.build(tip_body.integrals(basis, beam, form.foreshortening, form.second_order))
+            tip_integrals = tip_body.integrals(basis, beam, form.foreshortening, form.second_order)
+            full = full + MotionEquations.build(tip_integrals)
         loads = motion.beam_loads
         if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
             terms = [load.unit_terms(basis, form.foreshortening, form.second_order) for load in loads]
@@ -144,8 +145,9 @@ class Model:
         frequencies = np.sqrt(np.clip(w2, 0.0, None))
         momenta = None
         if isinstance(motion, FreeBase):
+            tip_part = None if tip_body is None else (tip_body, tip_integrals)
             momenta = Momenta.build(integrals, beam.length, beam.mass_per_length, motion.mass, motion.inertia,
-                                    motion.root_position)
+                                    motion.root_position, tip_part)
         strain = NonlinearStrain.build(basis, beam) if form.nonlinear_strain else None
         return cls(beam, basis, motion, constraints, integrals, eqs, transform,
                    Station.at(basis, beam.length, form.foreshortening), frequencies, opts, momenta, nonlinear,

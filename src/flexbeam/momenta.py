@@ -20,6 +20,7 @@ import numpy as np
 
 from .equations import EPS, skew
 from .integrals import ModalIntegrals
+from .tip_body import TipBody
 
 E = np.stack([skew(e) for e in np.eye(3)])  # E[k] = skew(e_k)
 
@@ -45,19 +46,41 @@ class Momenta:
 
     @classmethod
     def build(cls, I: ModalIntegrals, length: float, mass_per_length: float, base_mass: float,
-              base_inertia: np.ndarray, root_position: np.ndarray) -> "Momenta":
-        """Tensors (to second degree) from the modal integrals; root_position: O from A* (m, A components)."""
-        mB = mass_per_length * length
+              base_inertia: np.ndarray, root_position: np.ndarray,
+              tip: tuple[TipBody, ModalIntegrals] | None = None) -> "Momenta":
+        """Tensors (to second degree) of base plus beam (plus a tip body) from the modal integrals.
+
+        root_position: O from A* (m, A components); tip: the tip body and its integrals
+        (TipBody.integrals: point values at x = L). The momenta are sums over the parts: the base's,
+        the beam's (eqs. 9.4-9.6) and the body's, which has the form of one section concentrated at
+        the tip (docs/derivation.md section 12: the lever x replaced by L + c1, the section's offsets
+        by the body's, rho dx by m_t and J dx by J_t).
+        """
         d = np.asarray(root_position, float)
+        mB = mass_per_length * length
+        parts = [cls._part(I, d, mB, length / 2, mB * length**2 / 12.0, length)]
+        if tip is not None:
+            body, BI = tip
+            parts.append(cls._part(BI, d, body.mass, length + body.offset[0], 0.0, 1.0))
+        total = cls(*(sum(getattr(p, f) for p in parts) for f in ("mass", "S0", "S1", "S2", "I0", "I1", "I2", "h1", "h2")))
+        return replace(total, mass=total.mass + base_mass, I0=total.I0 + np.asarray(base_inertia, float))
+
+    @classmethod
+    def _part(cls, I: ModalIntegrals, d: np.ndarray, mass: float, lever: float, spread: float,
+              rotary_length: float) -> "Momenta":
+        """The tensors of one part (beam, or tip body) about A*: mass (kg) with its mass centre at
+        d + (lever, e2, e3) undeformed (m), spread: its moment of inertia about its own centre along a1
+        (kg m^2: rho L^3 / 12 for the beam), rotary_length: the factor of its sections' inertia I.J (L for
+        the beam, whose J is per length; 1 for the body)."""
         ecc = I.eccentricity
-        c = d + np.array([length / 2, ecc[1], ecc[2]])  # beam mass centre from A*, undeformed
-        S0 = mB * c
+        c = d + np.array([lever, ecc[1], ecc[2]])  # mass centre from A*, undeformed
+        S0 = mass * c
         # Y_ab = int rho rbar_a R1_b, Z_ab = int rho rbar_a R2_b with rbar = d + (x, e2, e3) (eq. 9.4)
         Y = d[:, None, None] * I.F0[None] + ecc[:, None, None] * I.F0[None]
         Y[0] += I.F1
         Z = d[:, None, None, None] * I.H0[None] + ecc[:, None, None, None] * I.H0[None]
         Z[0] += I.H1
-        Q0 = mB * np.outer(c, c) + np.diag([mB * length**2 / 12.0, 0.0, 0.0])
+        Q0 = mass * np.outer(c, c) + np.diag([spread, 0.0, 0.0])
         Q1 = Y + Y.transpose(1, 0, 2)
         Q2 = I.N + I.N.transpose(1, 0, 2, 3) + Z + Z.transpose(1, 0, 2, 3)
         J = I.J
@@ -67,7 +90,7 @@ class Momenta:
         def inertia(Q):  # tr(Q) 1 - Q, with the 3 x 3 indices first
             return np.einsum("aa...,bc->bc...", Q, eye) - Q
 
-        I0 = np.asarray(base_inertia, float) + inertia(Q0) + length * Jd
+        I0 = inertia(Q0) + rotary_length * Jd
         commutator = np.stack([Ek @ Jd - Jd @ Ek for Ek in E])  # skew(e_k) J - J skew(e_k)
         I1 = np.moveaxis(inertia(Q1), 2, 0) + np.einsum("kj,kab->jab", I.FR, commutator)
         # second-order part of C J C^T: sum_kl theta_k theta_l T_kl (eq. 9.6)
@@ -83,7 +106,7 @@ class Momenta:
         h2[0] -= J[0] * I.NR[2, 1]
         h2[1] += J[1] * I.NR[2, 0]
         h2[2] -= J[2] * I.NR[1, 0]
-        return cls(base_mass + mB, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
+        return cls(mass, S0, I.F0.copy(), I.H0.copy(), I0, I1, I2, h1, h2)
 
     def truncated(self) -> "Momenta":
         """The momenta to first degree in (q, q'): the second-degree tensors set to zero."""

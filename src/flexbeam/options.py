@@ -98,9 +98,6 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
         p.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
                  "force conditions non-zero, which the constrained conditions would impose as zero")
     if free_base:
-        if tip_body:
-            p.append("tip_body with a free base is not available in this version (the base momenta do not carry "
-                     "the body); expected no tip body")
         if options.tip_held or formulation == "nsd":
             p.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
                      "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")

@@ -306,7 +306,7 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     P, H = m.momenta(q, q_dot, omega, V)
     if len(system.trans):  # about the system mass centre G: H_G = H_A* - (r_G - r_A*) x p
         H = H - np.cross(m.first_moment(q)[0], P) / m.mass
-    energy = m.kinetic_energy(q, q_dot, omega, V, I.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
+    energy = m.kinetic_energy(q, q_dot, omega, V, model.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
     g = np.asarray(model.motion.gravity, float)  # potential of gravity: -g . (m r_A* + R S)
     energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, m.first_moment(q)[0])) @ g
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
