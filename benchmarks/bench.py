@@ -9,9 +9,10 @@ coupling on, the same run without it (its cost, and what leaving it out changes)
 measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
 finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
-wall time of the whole `flexbeam run spinup` process, start-up included.
+wall time of the whole `flexbeam run spinup` process, start-up included; and the peak memory of
+long runs (the spin-up over 1e4 s, the satellite over 3000 s), each in a process of its own.
 
-    python benchmarks/bench.py [--repeats 7]
+    python benchmarks/bench.py [--repeats 7] [--no-memory]
 """
 from __future__ import annotations
 
@@ -99,15 +100,50 @@ def radau_free(sc):
         ys.append(sol.y[:, keep_t])
     t, y = np.concatenate(ts), np.concatenate(ys, axis=1).T
     Z = model.transform[:, keep]
-    q = y[:, system.base_size:n] @ Z.T
+    eta = y[:, system.base_size:n]
     omega = np.zeros((len(t), 3))
     omega[:, system.rot] = y[:, n: n + nr]
-    return Result(t, q, q, model.tip.deformation(q), np.zeros(len(t)), "completed", {"rhs_evaluations": nfev}, {"omega": omega})
+    return Result(t, eta, eta, Z, model.tip.deformation(eta @ Z.T), np.zeros(len(t)), "completed",
+                  {"rhs_evaluations": nfev}, {"omega": omega})
+
+
+MEMORY_RUN = """
+import resource, sys, tempfile, time
+from pathlib import Path
+from flexbeam import __version__, simulate
+from flexbeam.io import run_record, station_columns, write_results
+from flexbeam.scenario import load, parse
+raw, label = load(sys.argv[1])
+raw["simulation"]["t_end"] = float(sys.argv[2])
+sc = parse(raw, label)
+start = time.perf_counter()
+r = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
+with tempfile.TemporaryDirectory() as tmp:
+    write_results(Path(tmp), r, run_record(sc, r, __version__, 0.0), station_columns(sc.model, r, sc.stations))
+print(len(r.t), r.stats["steps"], r.stats["step"], time.perf_counter() - start,
+      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def memory():
+    """Peak memory (resident set, MB) of long runs, each in a process of its own: simulate and write the files."""
+    print("\nmemory: peak resident set of a whole long run (simulate + results.csv), a process each")
+    base = subprocess.run([sys.executable, "-c", "import resource, flexbeam.cli; "
+                           "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"],
+                          check=True, capture_output=True, text=True).stdout.split()[0]
+    print(f"  import flexbeam alone: {float(base):.0f} MB")
+    for name, t_end in (("spinup", 1e4), ("satellite", 3000.0)):
+        out = subprocess.run([sys.executable, "-c", MEMORY_RUN, name, str(t_end)], check=True, capture_output=True,
+                             text=True).stdout.split()
+        rows, steps, step, wall, peak = int(out[0]), int(out[1]), float(out[2]), float(out[3]), float(out[4])
+        print(f"  {name} over {t_end:g} s: {peak:.0f} MB peak, {rows} output rows, {steps} steps (final run, "
+              f"h = {step:.3g} s), {wall:.1f} s")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--no-memory", action="store_true", help="skip the long runs of the memory figures (about a minute)")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
@@ -151,6 +187,8 @@ def main():
         cmd = [sys.executable, "-m", "flexbeam", "run", "spinup", "--out", tmp]
         proc_time, _ = best_of(3, lambda: subprocess.run(cmd, check=True, capture_output=True))
     print(f"\nwhole process `flexbeam run spinup` (start-up, run, files): {proc_time * 1e3:.0f} ms")
+    if not args.no_memory:
+        memory()
 
 
 if __name__ == "__main__":
