@@ -4,7 +4,7 @@
 For each distinct motion state g (steps of a constant-rate or resting stretch share one) the
 coefficients are contracted from the precomputed stacks, C = D0 + sum_k omega_gk C_k,
 K = K0 + sum_m c_gm K_m, f = sum_m c_gm f_m, and S = (1 - am) M + (1 - af) gamma h C
-+ (1 - af) beta h^2 K is LU-factored by LAPACK (dgetrf). Then every step solves (dgetrs)
++ (1 - af) beta h^2 K is LU-factored (flexbeam._dense). Then every step solves
 
     S a_{n+1} = f - K [d + (1 - af)(h v + h^2 (1/2 - beta) a)] - C [v + (1 - af) h (1 - gamma) a] - am M a
 
@@ -19,12 +19,12 @@ of a_{n+1} by less than a factor 10; converged when the change, or the error it 
 observed contraction rate, is within the tolerance. f3 and K3 are contractions of W (nt, nl, nl)
 and Q4 with the family vectors t = At x_w, b = Ab x_w, c = Ac x_w and their pair products
 (flexbeam.torsion_bending).
-BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
+The dense LU is flexbeam._dense's (row-major; no SciPy import).
 """
 from libc.math cimport isfinite
 from libc.string cimport memcpy
-from scipy.linalg.cython_blas cimport daxpy
-from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
+
+from ._dense cimport lu_factor, lu_solve
 
 import numpy as np
 
@@ -102,7 +102,7 @@ cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Q4, 
                             const double[:, ::1] Ab, const double[:, ::1] Ac, const double[::1] t,
                             const double[::1] b, const double[::1] c, const double[::1] gt, const double[::1] gl,
                             double scale, double[:, ::1] Xtt, double[:, ::1] Xll, double[:, ::1] Xtb,
-                            double[:, ::1] Xtc, double[:, ::1] Xbc, double[:, ::1] G, double[::1, :] J) noexcept nogil:
+                            double[:, ::1] Xtc, double[:, ::1] Xbc, double[:, ::1] G, double[:, ::1] J) noexcept nogil:
     """J += scale d2V/dq2 from the family blocks (flexbeam.torsion_bending) of the state that
     `_coupling` last evaluated (t, b, c, gt, gl)."""
     cdef Py_ssize_t i, j, k, l, m, p, r, nt = W.shape[0], nl = W.shape[1]
@@ -153,7 +153,7 @@ cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Q4, 
 
 
 cdef void _add_pair(const double[:, ::1] P, const double[:, ::1] X, const double[:, ::1] Q, double scale,
-                    double[:, ::1] G, double[::1, :] J) noexcept nogil:
+                    double[:, ::1] G, double[:, ::1] J) noexcept nogil:
     """J += scale (P^T X Q + Q^T X^T P), with G (len(X), n) as work space."""
     cdef Py_ssize_t i, j, k, n = J.shape[0], p = X.shape[0], r = X.shape[1]
     cdef double w
@@ -187,14 +187,13 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
     first non-finite row is then the last one written); -(k + 1) when Newton's method did not
     converge in step k (out[k] is then the last row computed).
     """
-    cdef int n = M.shape[0], nn = n * n, nf = Ks.shape[0], info = 0, one = 1
+    cdef int n = M.shape[0], nn = n * n, nf = Ks.shape[0]
     cdef Py_ssize_t k, i, j, m, g, last = -1
     cdef double hk, last_h = -1.0, c1, c2, c3, c4, c5, a_new, w
     cdef double[:, ::1] C = np.empty((n, n)), K = np.empty((n, n))
-    cdef double[::1, :] S = np.empty((n, n), order="F"), S0 = np.empty((n, n), order="F"), J = np.empty((n, n), order="F")
-    cdef int[::1] pivots = np.empty(n, dtype=np.intc)
+    cdef double[:, ::1] S = np.empty((n, n)), S0 = np.empty((n, n)), J = np.empty((n, n))
+    cdef int[::1] pivots = np.zeros(n, dtype=np.intc)
     cdef double[::1] f = np.empty(n), r = np.empty(n), x = np.empty(n), y = np.empty(n), z = np.empty(n)
-    cdef char trans_n = b"N"
     cdef bint coupled = W.shape[0] > 0
     cdef Py_ssize_t nt = W.shape[0], nl = W.shape[1], it
     cdef double[::1] t3 = np.empty(nt), b3 = np.empty(nl), c3v = np.empty(nl), ft = np.empty(nt), fb = np.empty(nl)
@@ -215,12 +214,16 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
                 for m in range(3):
                     w = omega[g, m]
                     if w != 0.0:
-                        daxpy(&nn, &w, &Cs[m, 0, 0], &one, &C[0, 0], &one)
+                        for i in range(n):
+                            for j in range(n):
+                                C[i, j] += w * Cs[m, i, j]
                 for m in range(nf):
                     w = feat[g, m]
                     if w != 0.0:
-                        daxpy(&nn, &w, &Ks[m, 0, 0], &one, &K[0, 0], &one)
-                        daxpy(&n, &w, &Fs[m, 0], &one, &f[0], &one)
+                        for i in range(n):
+                            f[i] += w * Fs[m, i]
+                            for j in range(n):
+                                K[i, j] += w * Ks[m, i, j]
             c1, c2, c3 = 1.0 - am, (1.0 - af) * gamma * hk, (1.0 - af) * beta * hk * hk
             for i in range(n):
                 for j in range(n):
@@ -228,7 +231,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             if coupled:  # kept unfactored: the Newton matrix adds K3 to it
                 memcpy(&S0[0, 0], &S[0, 0], nn * sizeof(double))
             else:
-                dgetrf(&n, &n, &S[0, 0], &n, &pivots[0], &info)
+                lu_factor(&S[0, 0], n, &pivots[0])
             last, last_h = g, hk
         c4, c5 = (1.0 - af) * hk, (1.0 - af) * hk * hk * (0.5 - beta)
         for j in range(n):
@@ -259,9 +262,9 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
                 if refactor:  # J = S + c3 K3(x_w)
                     memcpy(&J[0, 0], &S0[0, 0], nn * sizeof(double))
                     _coupling_tangent(W, Q4, At, Ab, Ac, t3, b3, c3v, gt, gl, c3, Xtt, Xll, Xtb, Xtc, Xbc, G, J)
-                    dgetrf(&n, &n, &J[0, 0], &n, &pivots[0], &info)
+                    lu_factor(&J[0, 0], n, &pivots[0])
                     refactor = False
-                dgetrs(&trans_n, &n, &one, &J[0, 0], &n, &pivots[0], &res[0], &n, &info)
+                lu_solve(&J[0, 0], n, &pivots[0], &res[0])
                 change, size = 0.0, 0.0
                 for j in range(n):
                     acc[j] = acc[j] - res[j]
@@ -284,7 +287,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             for j in range(n):
                 r[j] = acc[j]
         else:
-            dgetrs(&trans_n, &n, &one, &S[0, 0], &n, &pivots[0], &r[0], &n, &info)
+            lu_solve(&S[0, 0], n, &pivots[0], &r[0])
         for i in range(n):
             a_new = r[i]
             out[k + 1, i] = (out[k, i] + hk * out[k, n + i]

@@ -3,11 +3,12 @@
 
 `Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
 tensors), and `Kernel.march` takes the Arnold-Bruls
-generalized-alpha steps with a Newton iteration per step. Dense LU by LAPACK from SciPy.
-Matrices are stored row-major; LAPACK then sees their transposes, so the solves use trans = "T".
+generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
+solved by the dense LU of flexbeam._dense (no SciPy import).
 """
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
-from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
+
+from ._dense cimport lu_factor, lu_solve
 
 import numpy as np
 
@@ -360,7 +361,7 @@ cdef class Kernel:
             zn[j] = keep + dz
             self.residual(load, R0, dk, bd, bv, ac, ca, hk, beta, gamma, zn, &self.rp[0], False)
             zn[j] = keep
-            for i in range(N):  # row-major, as It is (LAPACK sees the transpose: solved with trans = "T")
+            for i in range(N):
                 self.It[i, j] = (self.rp[i] - r0[i]) / dz
 
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
@@ -375,12 +376,11 @@ cdef class Kernel:
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
-        cdef int N = self.N, nr = self.nr, one = 1, info = 0, k, i, it
+        cdef int N = self.N, nr = self.nr, k, i, it
         cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
         cdef double[::1] z = np.zeros(N), a = np.zeros(N), zn = np.zeros(N), ac = np.zeros(N)
         cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
         cdef double phi[3]
-        cdef char trans_t = b"T"
         for k in range(h.shape[0]):
             hk = h[k]
             if k == 0 or restart[k]:  # consistent accelerations at the start and after a load jump
@@ -389,8 +389,8 @@ cdef class Kernel:
                     for it in range(N):
                         self.It[i, it] = self.A[i, it]
                     r[i] = self.rhs[i]
-                dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
-                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                lu_factor(&self.It[0, 0], N, &self.piv[0])
+                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
                 for i in range(N):
                     z[i] = r[i]
                     a[i] = r[i]
@@ -406,10 +406,10 @@ cdef class Kernel:
                     self.jacobian(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
                                   &zn[0], &r[0])
                 if it == 0 or it == SLOW:
-                    dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
+                    lu_factor(&self.It[0, 0], N, &self.piv[0])
                 for i in range(N):
                     r[i] = -r[i]
-                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
                 err, zmax = 0.0, 0.0
                 for i in range(N):
                     zn[i] = zn[i] + r[i]
