@@ -13,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import null_space
 
 from .equations import MotionEquations
+from .linalg import null_space
 from .modes import ModalBasis
 
 ROOT_CONDITIONS = ("clamped", "pinned")

@@ -10,7 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
+
+from .linalg import eigh
 
 
 @dataclass(frozen=True)

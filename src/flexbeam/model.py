@@ -4,7 +4,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.linalg import eigh, null_space
 
 from .beam import Beam
 from .constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
@@ -13,6 +12,7 @@ from .equations import MotionEquations
 from .formulations import FORMULATIONS
 from .free_base import FreeBase
 from .integrals import ModalIntegrals, build_integrals
+from .linalg import eigh, null_space
 from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
