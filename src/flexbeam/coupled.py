@@ -128,13 +128,12 @@ def rest_frequencies(system: CoupledSystem) -> np.ndarray:
 
     From the mass matrix Mz at rest and the elastic stiffness of the deformation coordinates (the
     base coordinates have none): the vibration of the unsupported (or partly supported) system.
+    The eigenvalues w^2 of Mz^-1 K (Mz is not assumed symmetric).
     """
-    from scipy.linalg import eig
-
     n, nb = system.size, system.base_size
     loads = np.zeros(12 + len(system.base.beam_loads))  # at rest, unloaded (Mz does not depend on the loads)
     mass = system.kernel.equations(loads, np.eye(3), np.zeros(n), np.zeros(n))[0]
     K = np.zeros((n, n))
     K[nb:, nb:] = system.eqs.stiffness0
-    w2 = eig(K, mass, right=False)
+    w2 = np.linalg.eigvals(np.linalg.solve(mass, K))
     return np.sort(np.sqrt(np.clip(w2.real, 0.0, None)))
