@@ -9,9 +9,11 @@ coupling on, the same run without it (its cost, and what leaving it out changes)
 measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
 finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
-wall time of the whole `flexbeam run spinup` process, start-up included.
+start-up: the import times of numpy and flexbeam, the SciPy and matplotlib modules a run imports
+(none is the aim), and the wall time of the whole `flexbeam run spinup` process beside a bare
+`python -c "import numpy"`, measured alternately, with their ratio.
 
-    python benchmarks/bench.py [--repeats 7]
+    python benchmarks/bench.py [--repeats 7] [--start-up]
 """
 from __future__ import annotations
 
@@ -108,9 +110,12 @@ def radau_free(sc):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--start-up", action="store_true", help="only the start-up figures")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    if args.start_up:
+        return start_up()
     for name in builtin_names():
         raw, label = load(name)
         build_time, sc = best_of(3, lambda: parse(raw, label))
@@ -147,10 +152,39 @@ def main():
         if radau is not None:
             print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
                   f"evaluations; vs tight: {deviation(radau, tight)}")
+    start_up()
+
+
+def import_time(module: str) -> float:
+    """Seconds to import `module` in a fresh interpreter (what it adds to the interpreter's own start-up)."""
+    code = f"import time; t = time.perf_counter(); import {module}; print(time.perf_counter() - t)"
+    return float(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout)
+
+
+def start_up(repeats: int = 9):
+    """Import times (median of `repeats` fresh interpreters), the SciPy and matplotlib modules that
+    `flexbeam run spinup` imports, and its whole-process wall time beside `python -c "import numpy"`,
+    the two measured interleaved (alternating) so that both see the same load of the machine."""
+    print()
+    for module in ("numpy", "flexbeam", "flexbeam.cli"):
+        print(f"import {module}: {np.median([import_time(module) for _ in range(repeats)]) * 1e3:.1f} ms (median of {repeats})")
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "flexbeam", "run", "spinup", "--out", tmp]
-        proc_time, _ = best_of(3, lambda: subprocess.run(cmd, check=True, capture_output=True))
-    print(f"\nwhole process `flexbeam run spinup` (start-up, run, files): {proc_time * 1e3:.0f} ms")
+        trace = subprocess.run([sys.executable, "-X", "importtime", *cmd[1:]], check=True, capture_output=True, text=True).stderr
+        heavy = sorted({line.split("|")[-1].strip() for line in trace.splitlines()
+                        if line.split("|")[-1].strip().split(".")[0] in ("scipy", "matplotlib")})
+        print(f"SciPy and matplotlib modules imported by `flexbeam run spinup`: {', '.join(heavy) if heavy else 'none'}")
+        bare = [sys.executable, "-c", "import numpy"]
+        times = {"run": [], "numpy": []}
+        for _ in range(repeats):
+            for key, command in (("run", cmd), ("numpy", bare)):
+                start = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True)
+                times[key].append(time.perf_counter() - start)
+    run, numpy_only = np.median(times["run"]), np.median(times["numpy"])
+    print(f"whole process `flexbeam run spinup` (start-up, run, files): {run * 1e3:.0f} ms; "
+          f"`python -c \"import numpy\"`: {numpy_only * 1e3:.0f} ms; ratio {run / numpy_only:.2f} "
+          f"(medians of {repeats}, interleaved)")
 
 
 if __name__ == "__main__":
