@@ -366,24 +366,33 @@ cdef class Kernel:
 
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
               const signed char[::1] restart, double am, double af, double gamma, double beta,
-              double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R):
+              double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R,
+              double[::1] z, double[::1] a, bint init):
         """Advance node 0 to nodes 1..len(h); returns (steps done, code): 0 ok, 1 non-finite, 2 Newton failed.
 
-        loads[k], loads_right[k]: the load components at node k from the left and from the right: 12 of
-        the base (force base, force inertial, torque base, torque inertial), then one value per beam
-        load; restart[k]: recompute the
-        accelerations at node k (a load jumps there). d, v: (len(h) + 1, N); R: (len(h) + 1, 3, 3).
+        h: the steps (s); loads[k], loads_right[k]: the load components at node k from the left and
+        from the right: 12 of the base (force base, force inertial, torque base, torque inertial: N,
+        N m), then one value per beam load; restart[k]: recompute the accelerations at node k (a load
+        jumps there). d, v: (len(h) + 1, N) coordinates and rates, node 0 given; R: (len(h) + 1, 3, 3)
+        attitudes, R[0] given. z, a: (N,) the true and the algorithmic accelerations (rad/s^2, m/s^2,
+        1/s^2 times the coordinates' units), in and out: with init, those of node 0 are computed from
+        the equations (consistent accelerations) and written to them, else march starts from the
+        values given (to resume a run where an earlier call stopped); on return they hold the values
+        at the last node reached. am, af, gamma, beta: the method's parameters; Newton stops when
+        max |change of z| <= tol max |z|, within maxit iterations.
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
         cdef int N = self.N, nr = self.nr, k, i, it
         cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
-        cdef double[::1] z = np.zeros(N), a = np.zeros(N), zn = np.zeros(N), ac = np.zeros(N)
+        cdef double[::1] zn = np.zeros(N), ac = np.zeros(N)
         cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
         cdef double phi[3]
+        if z.shape[0] != N or a.shape[0] != N:
+            raise ValueError(f"z and a must have length {N}")
         for k in range(h.shape[0]):
             hk = h[k]
-            if k == 0 or restart[k]:  # consistent accelerations at the start and after a load jump
+            if (k == 0 and init) or restart[k]:  # consistent accelerations at the start and after a load jump
                 self.assemble(&loads_right[k, 0], R[k], &d[k, 0], &v[k, 0], &z[0], False, 0.0, 0.0)
                 for i in range(N):
                     for it in range(N):

@@ -36,7 +36,7 @@ def _run(system: CoupledSystem, kernel, grid, d0, v0, R0, rho_inf: float):
     d[0], v[0], Rs[0] = d0, v0, R0
     restart = np.isin(grid, system.base.breakpoints).astype(np.int8)
     done, code = kernel.march(np.diff(grid), system.load_table(grid, left=True), system.load_table(grid, left=False),
-                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs)
+                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs, np.zeros(n), np.zeros(n), True)
     if code:
         why = "non-finite state" if code == 1 else f"Newton iteration did not converge in {NEWTON_MAX} iterations"
         return d[: done + 1], v[: done + 1], done, f"{why} in the step from t = {grid[done]:.6g} s", Rs[: done + 1]

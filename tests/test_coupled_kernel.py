@@ -1,0 +1,60 @@
+"""The compiled free-base step loop (flexbeam._coupled_kernel): a run marched in chunks is the run in one call."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from flexbeam.coupled_alpha import NEWTON_MAX, NEWTON_TOL
+from flexbeam.integrators import _alpha_parameters, step_grid
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import free_system
+
+
+def march(system, grid, d0, v0, R0, z, a, init):
+    """kernel.march over `grid` from (d0, v0, R0) with the accelerations z, a (in/out); returns (d, v, R)."""
+    nn, n = len(grid), system.size
+    d, v, R = np.zeros((nn, n)), np.zeros((nn, n)), np.zeros((nn, 3, 3))
+    d[0], v[0], R[0] = d0, v0, R0
+    restart = np.isin(grid, system.base.breakpoints).astype(np.int8)
+    done, code = system.kernel.march(np.diff(grid), system.load_table(grid, left=True), system.load_table(grid, left=False),
+                                     restart, *_alpha_parameters(0.8), NEWTON_TOL, NEWTON_MAX, d, v, R, z, a, init)
+    assert (done, code) == (nn - 1, 0)
+    return d, v, R
+
+
+@pytest.mark.parametrize("motion", [{}, {"free_dofs": ["rx", "ry", "rz", "x", "y"], "initial_angular_velocity": [0.02, -0.01, 0.05]}])
+def test_march_resumed_in_chunks_gives_the_nodes_of_one_call(motion):
+    """First half of the grid, then the second resumed from the returned z, a and the last node's d, v, R:
+    the nodes of one call (the satellite, and a variant with three rotations and two translations)."""
+    raw, _ = load("satellite")
+    raw = copy.deepcopy(raw)
+    raw["motion"].update(motion)
+    raw["simulation"]["t_end"] = 20.0
+    model = parse(raw).model
+    system, _, _ = free_system(model, np.zeros(model.equations.size))
+    n, nr = system.size, len(system.rot)
+    grid = step_grid(20.0, 0.25, system.base.breakpoints)  # the torque pulse ends at 5 s, inside the first chunk
+    d0, v0 = np.zeros(n), np.zeros(n)
+    v0[:nr] = np.asarray(model.motion.initial_angular_velocity)[system.rot]
+    d, v, R = march(system, grid, d0, v0, np.eye(3), np.zeros(n), np.zeros(n), True)
+    m = len(grid) // 2
+    z, a = np.zeros(n), np.zeros(n)
+    d1, v1, R1 = march(system, grid[: m + 1], d0, v0, np.eye(3), z, a, True)
+    d2, v2, R2 = march(system, grid[m:], d1[-1], v1[-1], R1[-1], z, a, False)
+    scale = np.abs(d).max(axis=0) + 1e-300
+    np.testing.assert_allclose(np.vstack([d1, d2[1:]]) / scale, d / scale, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.vstack([v1, v2[1:]]), v, rtol=1e-12, atol=1e-12 * np.abs(v).max())
+    np.testing.assert_allclose(np.vstack([R1, R2[1:]]), R, rtol=0, atol=1e-12)
+    # without the returned accelerations the second chunk starts differently (z, a are state)
+    d3, _, _ = march(system, grid[m:], d1[-1], v1[-1], R1[-1], np.zeros(n), np.zeros(n), False)
+    assert np.abs(d3[1:] - d[m + 1:]).max() > 1e-9 * np.abs(d).max()
+
+
+def test_march_refuses_accelerations_of_the_wrong_length():
+    model = parse(load("satellite")[0]).model
+    system, _, _ = free_system(model, np.zeros(model.equations.size))
+    with pytest.raises(ValueError, match="length"):
+        march(system, np.linspace(0.0, 1.0, 3), np.zeros(system.size), np.zeros(system.size), np.eye(3),
+              np.zeros(system.size + 1), np.zeros(system.size), True)
