@@ -67,6 +67,12 @@ cdef class Kernel:
     cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
+    # what can be non-zero for these free degrees of freedom (the rest is skipped: it multiplies zeros)
+    cdef int[::1] feats  # the motion features whose deformation rows G[m] are formed
+    cdef int hon[3]  # components c of h (and of the rows of I) that are read
+    cdef int icomp[9]  # the components 3 a + b of I(q) and its rate that are read, ni of them
+    cdef int ni
+    cdef bint need_S, need_dS  # the first moment S is read; its rate terms and dS/dq are read
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
                  bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB):
@@ -87,7 +93,7 @@ cdef class Kernel:
         self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
-        n, N = self.n, self.N
+        n, N, nb = self.n, self.N, self.nb
         self.G, self.C = np.zeros((Ks.shape[0], n)), np.zeros((n, n))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
         self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
@@ -95,6 +101,35 @@ cdef class Kernel:
         self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(N)
         self.R1 = np.zeros((3, 3))
         self.piv = np.zeros(N, dtype=np.intc)
+        np.asarray(self.A)[nb:, nb:] = M  # the deformation block of Mz is constant
+        self.sparsity()
+
+    cdef void sparsity(self):
+        """Which terms of `assemble` can be non-zero, from the free degrees of freedom, rho and gravity.
+
+        Feature m of the motion (MotionEquations: 0-2 omega_dot, 3-8 the pairs omega_i omega_j, 9-11
+        a_O - g in A, then the beam loads') is zero when it involves a fixed rotation; 9-11 are
+        non-zero only with a free translation, gravity, or a root away from A* on a turning base.
+        The rotation rows read omega x (I omega + h) and I; with one free rotation r, only the
+        components (r, r) of I, its rate and h are multiplied by a non-zero rate; with two or more,
+        the rows r of every component. S (the first moment) enters the moment of gravity and,
+        with its rate terms and dS/dq, the translation rows.
+        """
+        rot = set(int(a) for a in self.rot)
+        spin = self.nr > 0 and any(self.rho[a] != 0.0 for a in range(3))
+        accel = self.nt > 0 or any(self.gravity[a] != 0.0 for a in range(3)) or spin
+        on = [m in rot for m in range(3)] + [PI[k] in rot and PJ[k] in rot for k in range(6)] + [accel] * 3
+        on += [True] * (self.Ks.shape[0] - 12)
+        self.feats = np.flatnonzero(on).astype(np.intc)
+        hcomp = sorted(rot) if self.nr == 1 else ([0, 1, 2] if self.nr else [])
+        for c in range(3):
+            self.hon[c] = c in hcomp
+        comps = [3 * c + b for c in hcomp for b in sorted(rot)]
+        self.ni = len(comps)
+        for k in range(self.ni):
+            self.icomp[k] = comps[k]
+        self.need_dS = self.nt > 0
+        self.need_S = self.need_dS or (self.nr > 0 and any(self.gravity[a] != 0.0 for a in range(3)))
 
     cdef void assemble(self, const double* load, const double[:, ::1] R, const double* d, const double* v,
                        const double* z, bint tangent, double cv, double cd) noexcept nogil:
@@ -130,7 +165,7 @@ cdef class Kernel:
         cdef double fl[3]
         cdef double ml[3]
         cdef double x, y, tr
-        cdef int l, nf = self.Ks.shape[0]
+        cdef int l, f, nf = self.Ks.shape[0]
         for a in range(3):
             w[a] = 0.0; wd[a] = 0.0; acc[a] = 0.0
         for i in range(nr):
@@ -168,7 +203,8 @@ cdef class Kernel:
             for a in range(3):
                 tq[a] += t1[a]
         # deformation rows
-        for m in range(nf):
+        for f in range(self.feats.shape[0]):
+            m = self.feats[f]
             for i in range(n):
                 x = -self.Fs[m, i]
                 for j in range(n):
@@ -176,7 +212,12 @@ cdef class Kernel:
                 self.G[m, i] = x
         for i in range(n):
             for j in range(n):
-                self.C[i, j] = self.D0[i, j] + w[0] * self.Cs[0, i, j] + w[1] * self.Cs[1, i, j] + w[2] * self.Cs[2, i, j]
+                self.C[i, j] = self.D0[i, j]
+        for a in range(3):
+            if w[a] != 0.0:
+                for i in range(n):
+                    for j in range(n):
+                        self.C[i, j] += w[a] * self.Cs[a, i, j]
         for a in range(3):
             for b in range(3):
                 Om[3 * a + b] = w[a] * w[b]
@@ -208,8 +249,6 @@ cdef class Kernel:
             for j in range(nt):
                 b = self.trans[j]
                 self.A[r, nr + j] = self.G[9, i] * R[b, 0] + self.G[10, i] * R[b, 1] + self.G[11, i] * R[b, 2]
-            for j in range(n):
-                self.A[r, nb + j] = self.M[i, j]
         # base rows: first moment, inertia, rate coupling
         for c in range(3):
             S[c] = self.S0[c]
@@ -217,24 +256,30 @@ cdef class Kernel:
             qS[c] = 0.0
             h[c] = 0.0
             qh[c] = 0.0
-            for i in range(n):
-                x = self.S1[c, i]
-                y = self.h1[c, i]
-                for j in range(n):
-                    x = x + self.S2[c, i, j] * self.eta[j]
-                    y = y + self.eta[j] * self.h2[c, j, i]
-                    qS[c] = qS[c] + self.etad[i] * self.S2[c, i, j] * self.etad[j]
-                    qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
-                self.dS[c, i] = x
-                self.Hc[c, i] = y
-                S[c] = S[c] + 0.5 * (self.S1[c, i] + x) * self.eta[i]
-                Sd[c] = Sd[c] + x * self.etad[i]
-                h[c] = h[c] + y * self.etad[i]
+            if self.need_S:
+                for i in range(n):
+                    x = self.S1[c, i]
+                    for j in range(n):
+                        x = x + self.S2[c, i, j] * self.eta[j]
+                        if self.need_dS:
+                            qS[c] = qS[c] + self.etad[i] * self.S2[c, i, j] * self.etad[j]
+                    self.dS[c, i] = x
+                    S[c] = S[c] + 0.5 * (self.S1[c, i] + x) * self.eta[i]
+                    Sd[c] = Sd[c] + x * self.etad[i]
+            if self.hon[c]:
+                for i in range(n):
+                    y = self.h1[c, i]
+                    for j in range(n):
+                        y = y + self.eta[j] * self.h2[c, j, i]
+                        qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
+                    self.Hc[c, i] = y
+                    h[c] = h[c] + y * self.etad[i]
         for k in range(9):
             Iq[k] = self.I0[k // 3, k % 3]
             Idot[k] = 0.0
         for j in range(n):
-            for k in range(9):
+            for f in range(self.ni):
+                k = self.icomp[f]
                 x = self.I1[j, k // 3, k % 3]
                 for i in range(n):
                     x = x + self.I2[j, i, k // 3, k % 3] * self.eta[i]
