@@ -424,12 +424,14 @@ cdef class Kernel:
         the equations (consistent accelerations) and written to them, else march starts from the
         values given (to resume a run where an earlier call stopped); on return they hold the values
         at the last node reached. am, af, gamma, beta: the method's parameters; Newton stops when
-        max |change of z| <= tol max |z|, within maxit iterations.
+        the change of z, or the error it leaves at the contraction rate rho of the last two
+        iterations (rho / (1 - rho) times the change), is within tol max |z| (maximum norms), within
+        maxit iterations.
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
         cdef int N = self.N, nr = self.nr, k, i, it
-        cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
+        cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax, last = 0.0
         cdef double[::1] zn = np.zeros(N), ac = np.zeros(N)
         cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
         cdef double phi[3]
@@ -471,8 +473,11 @@ cdef class Kernel:
                     zmax = max(zmax, fabs(zn[i]))
                 if not isfinite(err):
                     return k, 1
-                if err <= tol * zmax:
+                # converged when the change, or the error it leaves at the observed contraction rate
+                # rho (rho / (1 - rho) times the change), is within the tolerance
+                if err <= tol * zmax or (0 < it != SLOW and err < 0.5 * last and err * err <= tol * zmax * (last - err)):
                     break
+                last = err
             else:
                 return k, 2
             for i in range(N):

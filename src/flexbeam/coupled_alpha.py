@@ -24,7 +24,7 @@ from .coupled import CoupledSystem
 from .free_base import rotation_from_vector
 from .integrators import Settings, Solution, _alpha_parameters, _interpolate, step_doubling
 
-NEWTON_TOL = 1e-10  # relative change of z that ends the iteration
+NEWTON_TOL = 1e-10  # relative change of z (or error left at the observed contraction rate) that ends the iteration
 NEWTON_MAX = 25
 
 
