@@ -108,33 +108,41 @@ class Momenta:
                        I2=self.I2[k2], h1=self.h1[:, keep], h2=self.h2[(slice(None),) + k2])
 
     # --- evaluation at states: q, qd (..., n), omega, V (..., 3) ---
+    # (the contractions over the coordinates as matrix products: numpy.einsum without BLAS took
+    # most of a satellite run's diagnostics)
     def first_moment(self, q):
         """S(q), kg m (eq. 9.2), and dS/dq = S1 + q^T S2, (..., 3, n)."""
-        dS = self.S1 + np.einsum("cij,...j->...ci", self.S2, q)
-        return self.S0 + np.einsum("...ci,...i->...c", self.S1 + dS, q) / 2, dS
+        n = self.S1.shape[1]
+        dS = self.S1 + (q @ self.S2.reshape(3 * n, n).T).reshape(q.shape[:-1] + (3, n))
+        return self.S0 + _apply(self.S1 + dS, q) / 2, dS
 
     def inertia(self, q):
         """I(q), kg m^2, about A*, A components (eq. 9.3), (..., 3, 3)."""
         n = self.I1.shape[0]
-        quad = np.einsum("...i,...iab->...ab", q, (q @ self.I2.reshape(n, 9 * n)).reshape(q.shape[:-1] + (n, 3, 3)))
-        return self.I0 + np.einsum("...j,jab->...ab", q, self.I1) + quad / 2
+        quad = (q[..., None, :] @ (q @ self.I2.reshape(n, 9 * n)).reshape(q.shape[:-1] + (n, 9)))[..., 0, :]
+        return self.I0 + (q @ self.I1.reshape(n, 9) + quad / 2).reshape(q.shape[:-1] + (3, 3))
 
     def rate_coupling(self, q):
         """dh/dq' = h1 + q^T h2, (..., 3, n)."""
-        return self.h1 + np.einsum("...k,aki->...ai", q, self.h2)
+        n = self.h1.shape[1]
+        return self.h1 + (q @ self.h2.transpose(1, 0, 2).reshape(n, 3 * n)).reshape(q.shape[:-1] + (3, n))
 
     def momenta(self, q, qd, omega, V):
         """(P, H): linear (kg m/s) and angular (kg m^2/s, about A*) momentum, A components."""
         S, dS = self.first_moment(q)
-        P = self.mass * V + np.cross(omega, S) + np.einsum("...ci,...i->...c", dS, qd)
-        H = (np.einsum("...ab,...b->...a", self.inertia(q), omega) + np.cross(S, V)
-             + np.einsum("...ai,...i->...a", self.rate_coupling(q), qd))
+        P = self.mass * V + np.cross(omega, S) + _apply(dS, qd)
+        H = _apply(self.inertia(q), omega) + np.cross(S, V) + _apply(self.rate_coupling(q), qd)
         return P, H
 
     def kinetic_energy(self, q, qd, omega, V, M):
         """T2 (J): the kinetic energy to second degree in (q, q'); M: the modal mass matrix."""
         S, dS = self.first_moment(q)
-        dot = lambda a, b: np.einsum("...a,...a->...", a, b)  # noqa: E731
-        T = 0.5 * dot(omega, np.einsum("...ab,...b->...a", self.inertia(q), omega)) + dot(omega, np.cross(S, V))
-        T = T + dot(omega, np.einsum("...ai,...i->...a", self.rate_coupling(q), qd))
-        return T + 0.5 * self.mass * dot(V, V) + dot(V, np.einsum("...ci,...i->...c", dS, qd)) + 0.5 * dot(qd, qd @ M)
+        dot = lambda a, b: (a * b).sum(axis=-1)  # noqa: E731
+        T = 0.5 * dot(omega, _apply(self.inertia(q), omega)) + dot(omega, np.cross(S, V))
+        T = T + dot(omega, _apply(self.rate_coupling(q), qd))
+        return T + 0.5 * self.mass * dot(V, V) + dot(V, _apply(dS, qd)) + 0.5 * dot(qd, qd @ M)
+
+
+def _apply(A, x):
+    """A x for stacks: A (..., k, n), x (..., n) -> (..., k)."""
+    return (A @ x[..., None])[..., 0]
