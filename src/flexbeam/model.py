@@ -65,6 +65,10 @@ class Station:
         u1 = q @ self.S - 0.5 * ((q @ self.P) * q).sum(axis=1)
         return np.stack([u1, q @ self.U2, q @ self.U3, q @ self.T], axis=1)
 
+    def map(self, Z: np.ndarray) -> "Station":
+        """The same station in the coordinates eta of q = Z eta (nu, k): its deformation(eta) is deformation(Z eta)."""
+        return replace(self, S=self.S @ Z, P=Z.T @ self.P @ Z, U2=self.U2 @ Z, U3=self.U3 @ Z, T=self.T @ Z)
+
 
 @dataclass(frozen=True)
 class Model:
@@ -166,9 +170,11 @@ class Model:
 
         The shape of a cantilever under a tip force; raises ValueError if the basis cannot reach it.
         """
+        target = np.array([tip_u2, tip_u3], float)
+        if not target.any():
+            return np.zeros(self.basis.size)
         Z = null_space_basis(self.basis, self.constraints)
         B = np.stack([self.tip.U2, self.tip.U3]) @ Z
-        target = np.array([tip_u2, tip_u3], float)
         rows = np.flatnonzero(np.abs(B).max(axis=1) > 0)
         if np.any(target[np.abs(B).max(axis=1) == 0] != 0):
             raise ValueError("the modal basis has no lateral coordinate to give the requested tip displacement")

@@ -127,11 +127,10 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     strain, coupling = (None if f is None else f.select(keep) for f in (strain, coupling))
     eqs, Z = model.equations.select(keep), model.transform[:, keep]
     if settings.observe is None:
-        stations, scale = model.observed, _observe_scale(model)
+        stations, scale = [s.map(Z) for s in model.observed], _observe_scale(model)
 
         def observe(eta):
-            q = eta @ Z.T
-            return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
+            return np.concatenate([s.deformation(eta) * scale for s in stations], axis=1)
 
         settings = replace(settings, observe=observe)
     if nonlinear is not None or strain is not None:  # the Newton generalized-alpha of newton_alpha.py
@@ -174,13 +173,13 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     d0 = np.concatenate([np.zeros(nb), eta0[keep]])
     v0 = np.concatenate([v_base, np.zeros(len(keep))])
     L = model.beam.length
-    scale = _observe_scale(model)
+    scale, tip_eta = _observe_scale(model), model.tip.map(Z)
 
     def observe_base(d):  # base rotation increments times L and A* position (m)
         return np.column_stack([L * d[:, :nr], d[:, nr:nb]])
 
     def observe(d):  # and the tip outputs (m)
-        return np.column_stack([model.tip.deformation(d[:, nb:] @ Z.T) * scale, observe_base(d)])
+        return np.column_stack([tip_eta.deformation(d[:, nb:]) * scale, observe_base(d)])
 
     sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), settings if settings.observe else replace(settings, observe=observe))
     wall = time.perf_counter() - start
@@ -188,7 +187,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     q, q_dot = sol.d[:, nb:] @ Z.T, sol.v[:, nb:] @ Z.T
     tip = model.tip.deformation(q)
     status, rows = _status(sol, tip, model.beam.length)
-    history = base_history(model, system, sol.d[:rows], sol.v[:rows], sol.attitude[:rows], q[:rows], q_dot[:rows])
+    history = base_history(model, system, Z, sol.d[:rows], sol.v[:rows], sol.attitude[:rows])
     rigid_omega = np.full((rows, 3), np.nan)  # NaN where the rigid run stopped early
     m = min(rows, len(rigid_sol.v))
     rigid_omega[:m] = 0.0
@@ -239,9 +238,12 @@ def load_arms(model: Model) -> list[tuple[float, np.ndarray, np.ndarray]]:
     return out
 
 
-def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict:
+def base_history(model: Model, system: CoupledSystem, Z, d, v, R) -> dict:
     """Base motion and invariants at the output rows (SI units).
 
+    d, v: the system's coordinates and rates at the rows (the base's, then eta with q = Z eta); R:
+    the attitudes. The momenta are the model's to second degree (whatever base_equations), taken
+    in eta (fewer coordinates than q).
     omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
     the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
     three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V + the potential of gravity (J); angular_momentum (nt, 3):
@@ -249,7 +251,8 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     (held fixed); linear_momentum (nt, 3): N components, kg m/s.
     """
     nb, nr = system.base_size, len(system.rot)
-    m, I = model.momenta, model.integrals
+    m, I = model.momenta.map(Z), model.integrals
+    eta, eta_dot = d[:, nb:], v[:, nb:]
     nt = len(d)
     omega, vel = np.zeros((nt, 3)), np.zeros((nt, 3))
     omega[:, system.rot] = v[:, :nr]
@@ -262,11 +265,12 @@ def base_history(model: Model, system: CoupledSystem, d, v, R, q, q_dot) -> dict
     elif nr == 1:
         angle[:, system.rot] = d[:, :1]
     V = np.einsum("tji,tj->ti", R, vel)  # R^T v*
-    P, H = m.momenta(q, q_dot, omega, V)
+    P, H = m.momenta(eta, eta_dot, omega, V)
+    S = m.first_moment(eta)[0]
     if len(system.trans):  # about the system mass centre G: H_G = H_A* - (r_G - r_A*) x p
-        H = H - np.cross(m.first_moment(q)[0], P) / m.mass
-    energy = m.kinetic_energy(q, q_dot, omega, V, I.mass) + 0.5 * np.einsum("ti,ij,tj->t", q, I.stiffness, q)
+        H = H - np.cross(S, P) / m.mass
+    energy = m.kinetic_energy(eta, eta_dot, omega, V, Z.T @ I.mass @ Z) + 0.5 * ((eta @ (Z.T @ I.stiffness @ Z)) * eta).sum(axis=1)
     g = np.asarray(model.motion.gravity, float)  # potential of gravity: -g . (m r_A* + R S)
-    energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, m.first_moment(q)[0])) @ g
+    energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, S)) @ g
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
             "angular_momentum": np.einsum("tij,tj->ti", R, H), "linear_momentum": np.einsum("tij,tj->ti", R, P)}
