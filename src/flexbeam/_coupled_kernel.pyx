@@ -68,7 +68,11 @@ cdef class Kernel:
     cdef double[:, ::1] R1
     cdef int[::1] piv
     # what can be non-zero for these free degrees of freedom (the rest is skipped: it multiplies zeros)
-    cdef int[::1] feats  # the motion features whose deformation rows G[m] are formed
+    cdef int[::1] feats  # the motion features whose deformation rows G[m] are formed (ascending)
+    cdef int f3  # feats[f3:] are those of the forcing terms (m >= 3: rates squared, a_O - g, loads)
+    cdef double[::1] coef  # their coefficients in the deformation equations
+    cdef double[:, :, ::1] I2c, h2t  # I2[:, :, a, b] of the components read, contiguous; h2[c] transposed
+    cdef double[:, ::1] I1c  # I1[:, a, b] of the components read
     cdef int hon[3]  # components c of h (and of the rows of I) that are read
     cdef int icomp[9]  # the components 3 a + b of I(q) and its rate that are read, ni of them
     cdef int ni
@@ -113,7 +117,8 @@ cdef class Kernel:
         The rotation rows read omega x (I omega + h) and I; with one free rotation r, only the
         components (r, r) of I, its rate and h are multiplied by a non-zero rate; with two or more,
         the rows r of every component. S (the first moment) enters the moment of gravity and,
-        with its rate terms and dS/dq, the translation rows.
+        with its rate terms and dS/dq, the translation rows. The components of I1, I2 read and
+        h2 transposed are copied contiguous for the loops (the sums in the same order).
         """
         rot = set(int(a) for a in self.rot)
         spin = self.nr > 0 and any(self.rho[a] != 0.0 for a in range(3))
@@ -121,6 +126,8 @@ cdef class Kernel:
         on = [m in rot for m in range(3)] + [PI[k] in rot and PJ[k] in rot for k in range(6)] + [accel] * 3
         on += [True] * (self.Ks.shape[0] - 12)
         self.feats = np.flatnonzero(on).astype(np.intc)
+        self.f3 = int(np.searchsorted(self.feats, 3))
+        self.coef = np.zeros(self.Ks.shape[0])
         hcomp = sorted(rot) if self.nr == 1 else ([0, 1, 2] if self.nr else [])
         for c in range(3):
             self.hon[c] = c in hcomp
@@ -128,6 +135,10 @@ cdef class Kernel:
         self.ni = len(comps)
         for k in range(self.ni):
             self.icomp[k] = comps[k]
+        I1, I2 = np.asarray(self.I1).reshape(self.n, 9), np.asarray(self.I2).reshape(self.n, self.n, 9)
+        self.I1c = np.ascontiguousarray(I1[:, comps].T)
+        self.I2c = np.ascontiguousarray(np.moveaxis(I2[:, :, comps], 2, 0))
+        self.h2t = np.ascontiguousarray(np.asarray(self.h2).transpose(0, 2, 1))
         self.need_dS = self.nt > 0
         self.need_S = self.need_dS or (self.nr > 0 and any(self.gravity[a] != 0.0 for a in range(3)))
 
@@ -226,18 +237,20 @@ cdef class Kernel:
             cen[a] = Om[3 * a] * self.rho[0] + Om[3 * a + 1] * self.rho[1] + Om[3 * a + 2] * self.rho[2] - tr * self.rho[a]
         for k in range(6):
             pairs[k] = w[PI[k]] * w[PJ[k]]
+            self.coef[3 + k] = pairs[k]
+        for c in range(3):
+            self.coef[9 + c] = cen[c] - gA[c]
+        for l in range(self.nl):
+            for c in range(3):
+                self.coef[12 + 3 * l + c] = self.phi_l[l, c]
         skew(&self.rho[0], skr)
         for i in range(n):
             x = 0.0
             for j in range(n):
                 x = x + self.C[i, j] * self.etad[j] + self.K0[i, j] * self.eta[j]
-            for k in range(6):
-                x = x + pairs[k] * self.G[3 + k, i]
-            for c in range(3):
-                x = x + (cen[c] - gA[c]) * self.G[9 + c, i]
-            for l in range(self.nl):
-                for c in range(3):
-                    x = x + self.phi_l[l, c] * self.G[12 + 3 * l + c, i]
+            for f in range(self.f3, self.feats.shape[0]):
+                m = self.feats[f]
+                x = x + self.coef[m] * self.G[m, i]
             r = nb + i
             self.rhs[r] = -x
             for j in range(nr):
@@ -270,7 +283,7 @@ cdef class Kernel:
                 for i in range(n):
                     y = self.h1[c, i]
                     for j in range(n):
-                        y = y + self.eta[j] * self.h2[c, j, i]
+                        y = y + self.eta[j] * self.h2t[c, i, j]
                         qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
                     self.Hc[c, i] = y
                     h[c] = h[c] + y * self.etad[i]
@@ -280,10 +293,10 @@ cdef class Kernel:
         for j in range(n):
             for f in range(self.ni):
                 k = self.icomp[f]
-                x = self.I1[j, k // 3, k % 3]
+                x = self.I1c[f, j]
                 for i in range(n):
-                    x = x + self.I2[j, i, k // 3, k % 3] * self.eta[i]
-                Iq[k] = Iq[k] + 0.5 * (self.I1[j, k // 3, k % 3] + x) * self.eta[j]
+                    x = x + self.I2c[f, j, i] * self.eta[i]
+                Iq[k] = Iq[k] + 0.5 * (self.I1c[f, j] + x) * self.eta[j]
                 Idot[k] = Idot[k] + x * self.etad[j]
         for a in range(3):
             Hw[a] = Iq[3 * a] * w[0] + Iq[3 * a + 1] * w[1] + Iq[3 * a + 2] * w[2] + h[a]
