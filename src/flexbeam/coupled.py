@@ -79,8 +79,7 @@ class CoupledSystem:
         left: at a breakpoint of a load law (a pulse's ends), take the limit from the left.
         """
         out = np.zeros((len(t), 12 + len(self.base.beam_loads)))
-        jumps = np.isin(t, self.base.breakpoints)
-        tt = np.where(jumps, np.nextafter(t, -np.inf), t) if left else t
+        tt = np.where(np.isin(t, self.base.breakpoints), np.nextafter(t, -np.inf), t) if left else t
         for load in self.base.loads:
             slot = (0 if load.kind == "force" else 6) + (0 if load.frame == "base" else 3) + load.axis - 1
             out[:, slot] += load.law.evaluate(tt)[0]
