@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import os
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the CLI does
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as importing flexbeam does (before NumPy loads)
 
 import argparse  # noqa: E402
 import platform  # noqa: E402

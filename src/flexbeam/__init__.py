@@ -2,14 +2,24 @@
 
 Public surface: Beam, ModalBasis, PrescribedMotion (ChainStep, Law) or FreeBase (BaseLoad), Model,
 simulate, Settings.
+
+Importing flexbeam sets OPENBLAS_NUM_THREADS=1 unless it is set already: small dense problems
+run faster on one BLAS thread, which leaves the other cores to parallel sweeps, and OpenBLAS
+reads it once, when NumPy loads (so it acts only if NumPy is not imported yet). It is set here,
+not in the command line's module, because the package is imported first (by `python -m flexbeam`
+and by the `flexbeam` script alike), and with it NumPy.
 """
-from .beam import Beam
-from .free_base import BaseLoad, FreeBase
-from .integrators import METHODS, Settings
-from .model import Model
-from .modes import ModalBasis
-from .motion import ChainStep, Law, PrescribedMotion
-from .simulation import Result, simulate
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from .beam import Beam  # noqa: E402
+from .free_base import BaseLoad, FreeBase  # noqa: E402
+from .integrators import METHODS, Settings  # noqa: E402
+from .model import Model  # noqa: E402
+from .modes import ModalBasis  # noqa: E402
+from .motion import ChainStep, Law, PrescribedMotion  # noqa: E402
+from .simulation import Result, simulate  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["Beam", "ModalBasis", "PrescribedMotion", "ChainStep", "Law", "FreeBase", "BaseLoad", "Model", "simulate",

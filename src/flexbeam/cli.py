@@ -1,21 +1,16 @@
 """Command line: `flexbeam run SCENARIO --out DIR`, `flexbeam scenarios`."""
 from __future__ import annotations
 
-import os
+import sys
+import time
+from pathlib import Path
 
-# Small dense problems: one BLAS thread is faster, and leaves the other cores to parallel sweeps.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import click
 
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import click  # noqa: E402
-
-from . import __version__  # noqa: E402
-from .io import run_record, station_columns, write_results  # noqa: E402
-from .scenario import ScenarioError, builtin_description, builtin_names, load, parse, variant  # noqa: E402
-from .simulation import simulate  # noqa: E402
+from . import __version__  # one BLAS thread: set by the package, before NumPy loads
+from .io import run_record, station_columns, write_results
+from .scenario import ScenarioError, builtin_description, builtin_names, load, parse, variant
+from .simulation import simulate
 
 
 @click.group()
