@@ -31,11 +31,12 @@ def test_grid_chunks_cover_the_grid_and_its_breakpoints():
     assert any(c[-1] == 0.25 for c in chunks)  # no chunk spans the breakpoint
 
 
-@pytest.mark.parametrize("name, sim", [("spinup", {"step": 0.02}), ("strip", {"t_end": 0.02})])
+@pytest.mark.parametrize("name, sim", [("spinup", {"step": 0.02}), ("strip", {"t_end": 0.02}), ("satellite", {"step": 0.25})])
 def test_a_march_in_chunks_equals_one_march(monkeypatch, name, sim):
     """The state carried from chunk to chunk is the whole integrator state: chunking changes nothing.
 
-    spinup: the compiled linear loop; strip: the Newton path with the nonlinear constraint.
+    spinup: the compiled linear loop; strip: the Newton path with the nonlinear constraint; satellite:
+    the free base's compiled loop (its accelerations and attitude carried over).
     """
     sc = scenario(name, **sim)
     whole = run(sc)

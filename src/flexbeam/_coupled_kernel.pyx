@@ -3,11 +3,12 @@
 
 `Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
 tensors), and `Kernel.march` takes the Arnold-Bruls
-generalized-alpha steps with a Newton iteration per step. Dense LU by LAPACK from SciPy.
-Matrices are stored row-major; LAPACK then sees their transposes, so the solves use trans = "T".
+generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
+solved by the dense LU of flexbeam._dense (no SciPy import).
 """
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
-from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
+
+from ._dense cimport lu_factor, lu_solve
 
 import numpy as np
 
@@ -66,6 +67,16 @@ cdef class Kernel:
     cdef double[::1] rhs, eta, etad, d1, v1, rp
     cdef double[:, ::1] R1
     cdef int[::1] piv
+    # what can be non-zero for these free degrees of freedom (the rest is skipped: it multiplies zeros)
+    cdef int[::1] feats  # the motion features whose deformation rows G[m] are formed (ascending)
+    cdef int f3  # feats[f3:] are those of the forcing terms (m >= 3: rates squared, a_O - g, loads)
+    cdef double[::1] coef  # their coefficients in the deformation equations
+    cdef double[:, :, ::1] I2c, h2t  # I2[:, :, a, b] of the components read, contiguous; h2[c] transposed
+    cdef double[:, ::1] I1c  # I1[:, a, b] of the components read
+    cdef int hon[3]  # components c of h (and of the rows of I) that are read
+    cdef int icomp[9]  # the components 3 a + b of I(q) and its rate that are read, ni of them
+    cdef int ni
+    cdef bint need_S, need_dS  # the first moment S is read; its rate terms and dS/dq are read
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
                  bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB):
@@ -86,7 +97,7 @@ cdef class Kernel:
         self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
-        n, N = self.n, self.N
+        n, N, nb = self.n, self.N, self.nb
         self.G, self.C = np.zeros((Ks.shape[0], n)), np.zeros((n, n))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
         self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
@@ -94,6 +105,42 @@ cdef class Kernel:
         self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(N)
         self.R1 = np.zeros((3, 3))
         self.piv = np.zeros(N, dtype=np.intc)
+        np.asarray(self.A)[nb:, nb:] = M  # the deformation block of Mz is constant
+        self.sparsity()
+
+    cdef void sparsity(self):
+        """Which terms of `assemble` can be non-zero, from the free degrees of freedom, rho and gravity.
+
+        Feature m of the motion (MotionEquations: 0-2 omega_dot, 3-8 the pairs omega_i omega_j, 9-11
+        a_O - g in A, then the beam loads') is zero when it involves a fixed rotation; 9-11 are
+        non-zero only with a free translation, gravity, or a root away from A* on a turning base.
+        The rotation rows read omega x (I omega + h) and I; with one free rotation r, only the
+        components (r, r) of I, its rate and h are multiplied by a non-zero rate; with two or more,
+        the rows r of every component. S (the first moment) enters the moment of gravity and,
+        with its rate terms and dS/dq, the translation rows. The components of I1, I2 read and
+        h2 transposed are copied contiguous for the loops (the sums in the same order).
+        """
+        rot = set(int(a) for a in self.rot)
+        spin = self.nr > 0 and any(self.rho[a] != 0.0 for a in range(3))
+        accel = self.nt > 0 or any(self.gravity[a] != 0.0 for a in range(3)) or spin
+        on = [m in rot for m in range(3)] + [PI[k] in rot and PJ[k] in rot for k in range(6)] + [accel] * 3
+        on += [True] * (self.Ks.shape[0] - 12)
+        self.feats = np.flatnonzero(on).astype(np.intc)
+        self.f3 = int(np.searchsorted(self.feats, 3))
+        self.coef = np.zeros(self.Ks.shape[0])
+        hcomp = sorted(rot) if self.nr == 1 else ([0, 1, 2] if self.nr else [])
+        for c in range(3):
+            self.hon[c] = c in hcomp
+        comps = [3 * c + b for c in hcomp for b in sorted(rot)]
+        self.ni = len(comps)
+        for k in range(self.ni):
+            self.icomp[k] = comps[k]
+        I1, I2 = np.asarray(self.I1).reshape(self.n, 9), np.asarray(self.I2).reshape(self.n, self.n, 9)
+        self.I1c = np.ascontiguousarray(I1[:, comps].T)
+        self.I2c = np.ascontiguousarray(np.moveaxis(I2[:, :, comps], 2, 0))
+        self.h2t = np.ascontiguousarray(np.asarray(self.h2).transpose(0, 2, 1))
+        self.need_dS = self.nt > 0
+        self.need_S = self.need_dS or (self.nr > 0 and any(self.gravity[a] != 0.0 for a in range(3)))
 
     cdef void assemble(self, const double* load, const double[:, ::1] R, const double* d, const double* v,
                        const double* z, bint tangent, double cv, double cd) noexcept nogil:
@@ -129,7 +176,7 @@ cdef class Kernel:
         cdef double fl[3]
         cdef double ml[3]
         cdef double x, y, tr
-        cdef int l, nf = self.Ks.shape[0]
+        cdef int l, f, nf = self.Ks.shape[0]
         for a in range(3):
             w[a] = 0.0; wd[a] = 0.0; acc[a] = 0.0
         for i in range(nr):
@@ -167,7 +214,8 @@ cdef class Kernel:
             for a in range(3):
                 tq[a] += t1[a]
         # deformation rows
-        for m in range(nf):
+        for f in range(self.feats.shape[0]):
+            m = self.feats[f]
             for i in range(n):
                 x = -self.Fs[m, i]
                 for j in range(n):
@@ -175,7 +223,12 @@ cdef class Kernel:
                 self.G[m, i] = x
         for i in range(n):
             for j in range(n):
-                self.C[i, j] = self.D0[i, j] + w[0] * self.Cs[0, i, j] + w[1] * self.Cs[1, i, j] + w[2] * self.Cs[2, i, j]
+                self.C[i, j] = self.D0[i, j]
+        for a in range(3):
+            if w[a] != 0.0:
+                for i in range(n):
+                    for j in range(n):
+                        self.C[i, j] += w[a] * self.Cs[a, i, j]
         for a in range(3):
             for b in range(3):
                 Om[3 * a + b] = w[a] * w[b]
@@ -184,18 +237,20 @@ cdef class Kernel:
             cen[a] = Om[3 * a] * self.rho[0] + Om[3 * a + 1] * self.rho[1] + Om[3 * a + 2] * self.rho[2] - tr * self.rho[a]
         for k in range(6):
             pairs[k] = w[PI[k]] * w[PJ[k]]
+            self.coef[3 + k] = pairs[k]
+        for c in range(3):
+            self.coef[9 + c] = cen[c] - gA[c]
+        for l in range(self.nl):
+            for c in range(3):
+                self.coef[12 + 3 * l + c] = self.phi_l[l, c]
         skew(&self.rho[0], skr)
         for i in range(n):
             x = 0.0
             for j in range(n):
                 x = x + self.C[i, j] * self.etad[j] + self.K0[i, j] * self.eta[j]
-            for k in range(6):
-                x = x + pairs[k] * self.G[3 + k, i]
-            for c in range(3):
-                x = x + (cen[c] - gA[c]) * self.G[9 + c, i]
-            for l in range(self.nl):
-                for c in range(3):
-                    x = x + self.phi_l[l, c] * self.G[12 + 3 * l + c, i]
+            for f in range(self.f3, self.feats.shape[0]):
+                m = self.feats[f]
+                x = x + self.coef[m] * self.G[m, i]
             r = nb + i
             self.rhs[r] = -x
             for j in range(nr):
@@ -207,8 +262,6 @@ cdef class Kernel:
             for j in range(nt):
                 b = self.trans[j]
                 self.A[r, nr + j] = self.G[9, i] * R[b, 0] + self.G[10, i] * R[b, 1] + self.G[11, i] * R[b, 2]
-            for j in range(n):
-                self.A[r, nb + j] = self.M[i, j]
         # base rows: first moment, inertia, rate coupling
         for c in range(3):
             S[c] = self.S0[c]
@@ -216,28 +269,34 @@ cdef class Kernel:
             qS[c] = 0.0
             h[c] = 0.0
             qh[c] = 0.0
-            for i in range(n):
-                x = self.S1[c, i]
-                y = self.h1[c, i]
-                for j in range(n):
-                    x = x + self.S2[c, i, j] * self.eta[j]
-                    y = y + self.eta[j] * self.h2[c, j, i]
-                    qS[c] = qS[c] + self.etad[i] * self.S2[c, i, j] * self.etad[j]
-                    qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
-                self.dS[c, i] = x
-                self.Hc[c, i] = y
-                S[c] = S[c] + 0.5 * (self.S1[c, i] + x) * self.eta[i]
-                Sd[c] = Sd[c] + x * self.etad[i]
-                h[c] = h[c] + y * self.etad[i]
+            if self.need_S:
+                for i in range(n):
+                    x = self.S1[c, i]
+                    for j in range(n):
+                        x = x + self.S2[c, i, j] * self.eta[j]
+                        if self.need_dS:
+                            qS[c] = qS[c] + self.etad[i] * self.S2[c, i, j] * self.etad[j]
+                    self.dS[c, i] = x
+                    S[c] = S[c] + 0.5 * (self.S1[c, i] + x) * self.eta[i]
+                    Sd[c] = Sd[c] + x * self.etad[i]
+            if self.hon[c]:
+                for i in range(n):
+                    y = self.h1[c, i]
+                    for j in range(n):
+                        y = y + self.eta[j] * self.h2t[c, i, j]
+                        qh[c] = qh[c] + self.etad[i] * self.h2[c, i, j] * self.etad[j]
+                    self.Hc[c, i] = y
+                    h[c] = h[c] + y * self.etad[i]
         for k in range(9):
             Iq[k] = self.I0[k // 3, k % 3]
             Idot[k] = 0.0
         for j in range(n):
-            for k in range(9):
-                x = self.I1[j, k // 3, k % 3]
+            for f in range(self.ni):
+                k = self.icomp[f]
+                x = self.I1c[f, j]
                 for i in range(n):
-                    x = x + self.I2[j, i, k // 3, k % 3] * self.eta[i]
-                Iq[k] = Iq[k] + 0.5 * (self.I1[j, k // 3, k % 3] + x) * self.eta[j]
+                    x = x + self.I2c[f, j, i] * self.eta[i]
+                Iq[k] = Iq[k] + 0.5 * (self.I1c[f, j] + x) * self.eta[j]
                 Idot[k] = Idot[k] + x * self.etad[j]
         for a in range(3):
             Hw[a] = Iq[3 * a] * w[0] + Iq[3 * a + 1] * w[1] + Iq[3 * a + 2] * w[2] + h[a]
@@ -360,37 +419,47 @@ cdef class Kernel:
             zn[j] = keep + dz
             self.residual(load, R0, dk, bd, bv, ac, ca, hk, beta, gamma, zn, &self.rp[0], False)
             zn[j] = keep
-            for i in range(N):  # row-major, as It is (LAPACK sees the transpose: solved with trans = "T")
+            for i in range(N):
                 self.It[i, j] = (self.rp[i] - r0[i]) / dz
 
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
               const signed char[::1] restart, double am, double af, double gamma, double beta,
-              double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R):
+              double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R,
+              double[::1] z, double[::1] a, bint init):
         """Advance node 0 to nodes 1..len(h); returns (steps done, code): 0 ok, 1 non-finite, 2 Newton failed.
 
-        loads[k], loads_right[k]: the load components at node k from the left and from the right: 12 of
-        the base (force base, force inertial, torque base, torque inertial), then one value per beam
-        load; restart[k]: recompute the
-        accelerations at node k (a load jumps there). d, v: (len(h) + 1, N); R: (len(h) + 1, 3, 3).
+        h: the steps (s); loads[k], loads_right[k]: the load components at node k from the left and
+        from the right: 12 of the base (force base, force inertial, torque base, torque inertial: N,
+        N m), then one value per beam load; restart[k]: recompute the accelerations at node k (a load
+        jumps there). d, v: (len(h) + 1, N) coordinates and rates, node 0 given; R: (len(h) + 1, 3, 3)
+        attitudes, R[0] given. z, a: (N,) the true and the algorithmic accelerations (rad/s^2, m/s^2,
+        1/s^2 times the coordinates' units), in and out: with init, those of node 0 are computed from
+        the equations (consistent accelerations) and written to them, else march starts from the
+        values given (to resume a run where an earlier call stopped); on return they hold the values
+        at the last node reached. am, af, gamma, beta: the method's parameters; Newton stops when
+        the change of z, or the error it leaves at the contraction rate rho of the last two
+        iterations (rho / (1 - rho) times the change), is within tol max |z| (maximum norms), within
+        maxit iterations.
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
-        cdef int N = self.N, nr = self.nr, one = 1, info = 0, k, i, it
-        cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax
-        cdef double[::1] z = np.zeros(N), a = np.zeros(N), zn = np.zeros(N), ac = np.zeros(N)
+        cdef int N = self.N, nr = self.nr, k, i, it
+        cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax, last = 0.0
+        cdef double[::1] zn = np.zeros(N), ac = np.zeros(N)
         cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
         cdef double phi[3]
-        cdef char trans_t = b"T"
+        if z.shape[0] != N or a.shape[0] != N:
+            raise ValueError(f"z and a must have length {N}")
         for k in range(h.shape[0]):
             hk = h[k]
-            if k == 0 or restart[k]:  # consistent accelerations at the start and after a load jump
+            if (k == 0 and init) or restart[k]:  # consistent accelerations at the start and after a load jump
                 self.assemble(&loads_right[k, 0], R[k], &d[k, 0], &v[k, 0], &z[0], False, 0.0, 0.0)
                 for i in range(N):
                     for it in range(N):
                         self.It[i, it] = self.A[i, it]
                     r[i] = self.rhs[i]
-                dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
-                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                lu_factor(&self.It[0, 0], N, &self.piv[0])
+                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
                 for i in range(N):
                     z[i] = r[i]
                     a[i] = r[i]
@@ -406,10 +475,10 @@ cdef class Kernel:
                     self.jacobian(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
                                   &zn[0], &r[0])
                 if it == 0 or it == SLOW:
-                    dgetrf(&N, &N, &self.It[0, 0], &N, &self.piv[0], &info)
+                    lu_factor(&self.It[0, 0], N, &self.piv[0])
                 for i in range(N):
                     r[i] = -r[i]
-                dgetrs(&trans_t, &N, &one, &self.It[0, 0], &N, &self.piv[0], &r[0], &N, &info)
+                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
                 err, zmax = 0.0, 0.0
                 for i in range(N):
                     zn[i] = zn[i] + r[i]
@@ -417,8 +486,11 @@ cdef class Kernel:
                     zmax = max(zmax, fabs(zn[i]))
                 if not isfinite(err):
                     return k, 1
-                if err <= tol * zmax:
+                # converged when the change, or the error it leaves at the observed contraction rate
+                # rho (rho / (1 - rho) times the change), is within the tolerance
+                if err <= tol * zmax or (0 < it != SLOW and err < 0.5 * last and err * err <= tol * zmax * (last - err)):
                     break
+                last = err
             else:
                 return k, 2
             for i in range(N):

@@ -23,25 +23,28 @@ import numpy as np
 from .coupled import CoupledSystem
 from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
 
-NEWTON_TOL = 1e-10  # relative change of z that ends the iteration
+NEWTON_TOL = 1e-10  # relative change of z (or error left at the observed contraction rate) that ends the iteration
 NEWTON_MAX = 25
 
 
 def _march(system: CoupledSystem, kernel, nodes, start, rho_inf: float) -> Segment:
-    """The compiled loop over the nodes from start = (d, v, R) at nodes[0]; the accelerations are those
-    of the equations there (a restart of the method)."""
+    """The compiled loop over the nodes from start = (d, v, R) at nodes[0], with the accelerations of the
+    equations there, or (d, v, R, z, a) to continue a run; the Segment's state is (d, v, R, z, a) at the
+    last node."""
     am, af, gamma, beta = alpha_parameters(rho_inf)
     nn, n = len(nodes), system.size
     d, v, Rs = np.zeros((nn, n)), np.zeros((nn, n)), np.zeros((nn, 3, 3))
-    d[0], v[0], Rs[0] = start
+    d[0], v[0], Rs[0] = start[:3]
+    init = len(start) == 3  # a state without accelerations: those of the equations at nodes[0]
+    z, a = (np.zeros(n), np.zeros(n)) if init else (start[3].copy(), start[4].copy())
     restart = np.isin(nodes, system.base.breakpoints).astype(np.int8)
     done, code = kernel.march(np.diff(nodes), system.load_table(nodes, left=True), system.load_table(nodes, left=False),
-                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs)
+                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs, z, a, init)
     if code:
         why = "non-finite state" if code == 1 else f"Newton iteration did not converge in {NEWTON_MAX} iterations"
         k = done + 1
         return Segment(d[:k], v[:k], None, f"{why} in the step from t = {nodes[done]:.6g} s", Rs[:k])
-    return Segment(d, v, (d[-1], v[-1], Rs[-1]), "", Rs)
+    return Segment(d, v, (d[-1], v[-1], Rs[-1], z, a), "", Rs)
 
 
 def coupled_alpha(system: CoupledSystem, t_out: np.ndarray, d0, v0, R0, settings: Settings) -> Solution:

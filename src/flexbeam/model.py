@@ -4,7 +4,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.linalg import eigh, null_space
 
 from .beam import Beam
 from .constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
@@ -13,6 +12,7 @@ from .equations import MotionEquations
 from .formulations import FORMULATIONS
 from .free_base import FreeBase
 from .integrals import ModalIntegrals, build_integrals
+from .linalg import eigh, null_space
 from .modes import ModalBasis
 from .momenta import Momenta
 from .motion import PrescribedMotion
@@ -63,6 +63,10 @@ class Station:
         """(u1, u2, u3, theta1) at x for each row of q (nt, nu): shape (nt, 4), m and rad (eq. 2.4)."""
         u1 = q @ self.S - 0.5 * ((q @ self.P) * q).sum(axis=1)
         return np.stack([u1, q @ self.U2, q @ self.U3, q @ self.T], axis=1)
+
+    def map(self, Z: np.ndarray) -> "Station":
+        """The same station in the coordinates eta of q = Z eta (nu, k): its deformation(eta) is deformation(Z eta)."""
+        return replace(self, S=self.S @ Z, P=Z.T @ self.P @ Z, U2=self.U2 @ Z, U3=self.U3 @ Z, T=self.T @ Z)
 
 
 @dataclass(frozen=True)
@@ -178,9 +182,11 @@ class Model:
 
         The shape of a cantilever under a tip force; raises ValueError if the basis cannot reach it.
         """
+        target = np.array([tip_u2, tip_u3], float)
+        if not target.any():
+            return np.zeros(self.basis.size)
         Z = null_space_basis(self.basis, self.constraints)
         B = np.stack([self.tip.U2, self.tip.U3]) @ Z
-        target = np.array([tip_u2, tip_u3], float)
         rows = np.flatnonzero(np.abs(B).max(axis=1) > 0)
         if np.any(target[np.abs(B).max(axis=1) == 0] != 0):
             raise ValueError("the modal basis has no lateral coordinate to give the requested tip displacement")
