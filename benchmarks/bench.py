@@ -8,8 +8,10 @@ modes of every family (the modal convergence of the scenario's choice); with the
 coupling on, the same run without it (its cost, and what leaving it out changes); and, as a baseline
 measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
-finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
-wall time of the whole `flexbeam run spinup` process, start-up included.
+finite-difference Jacobian; this baseline handles bases with at most one free rotation). For the
+strip, the compiled step loop alone at 28 and 56 lateral modes (time per step and per Newton
+iteration, factorisations) beside the Python reference loop (flexbeam.newton_alpha) on its first
+800 steps. Last, the wall time of the whole `flexbeam run spinup` process, start-up included.
 
     python benchmarks/bench.py [--repeats 7]
 """
@@ -29,10 +31,11 @@ from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from flexbeam import simulate  # noqa: E402
+from flexbeam import newton_alpha, simulate  # noqa: E402
 from flexbeam.free_base import rotation_from_vector  # noqa: E402
+from flexbeam.integrators import _prescribed_run, prescribed_stepper, step_grid  # noqa: E402
 from flexbeam.scenario import builtin_names, load, parse, variant  # noqa: E402
-from flexbeam.simulation import Result, free_system, output_times  # noqa: E402
+from flexbeam.simulation import Result, free_system, output_times, prescribed_terms  # noqa: E402
 
 
 def best_of(repeats, fn):
@@ -105,6 +108,31 @@ def radau_free(sc):
     return Result(t, q, q, model.tip.deformation(q), np.zeros(len(t)), "completed", {"rhs_evaluations": nfev}, {"omega": omega})
 
 
+def step_loop_costs(raw, label, repeats, laterals=(28, 56), short=800):
+    """The compiled step loop of a fixed-step prescribed scenario at these lateral mode counts, and the
+    Python reference loop on its first `short` steps."""
+    for lateral in laterals:
+        sc = parse(dict(raw, modes={**raw["modes"], "lateral": lateral}), label)
+        eqs, _, constraint, strain, coupling = prescribed_terms(sc.model, sc.t_end)
+        motion, zero, rho = sc.model.motion, np.zeros(eqs.size), sc.settings.rho_inf
+        baum = sc.model.baumgarte if sc.model.constraint_method == "baumgarte" else None
+        grid = step_grid(sc.t_end, sc.settings.step, motion.breakpoints)
+
+        def compiled():
+            stepper = prescribed_stepper(eqs, rho, constraint, strain, coupling, baum)
+            return stepper, _prescribed_run(stepper, motion, grid, zero, zero)
+
+        wall, (stepper, run) = best_of(repeats if lateral == laterals[0] else max(1, repeats // 3), compiled)
+        forces = [f for f in (strain, coupling) if f is not None]
+        py_wall, _ = best_of(1, lambda: newton_alpha._run(eqs, motion, grid[: short + 1], zero, zero, rho, constraint,
+                                                          forces, baum))
+        steps, its = run[2], stepper.iterations
+        print(f"  step loop, {lateral} lateral modes ({eqs.size} coordinates): {wall * 1e3:8.1f} ms for {steps} steps, "
+              f"{wall / steps * 1e6:.2f} us per step, {its / steps:.2f} Newton iterations per step "
+              f"({wall / its * 1e6:.2f} us each), {stepper.factorizations} factorisations; Python reference "
+              f"(newton_alpha) on the first {short} steps: {py_wall / short * 1e6:.0f} us per step")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -144,6 +172,8 @@ def main():
         print(f"  loose    {label_of(loose_settings)}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
               f"vs tight: {deviation(loose, tight, sc.model)}")
         print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref, sc.model, fine_modes.model)}")
+        if nonlinear and fixed:
+            step_loop_costs(raw, label, args.repeats)
         if radau is not None:
             print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
                   f"evaluations; vs tight: {deviation(radau, tight)}")

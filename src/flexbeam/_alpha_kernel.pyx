@@ -18,7 +18,7 @@ kept over the steps and formed and factored again only when an iteration contrac
 of a_{n+1} by less than a factor 10; converged when the change, or the error it leaves at the
 observed contraction rate, is within the tolerance. f3 and K3 are contractions of W (nt, nl, nl)
 and Q4 with the family vectors t = At x_w, b = Ab x_w, c = Ac x_w and their pair products
-(flexbeam.torsion_bending).
+(flexbeam.torsion_bending; compiled in _torsion_bending.pxd).
 BLAS and LAPACK come from SciPy (scipy.linalg.cython_blas, cython_lapack).
 """
 from libc.math cimport isfinite
@@ -26,150 +26,9 @@ from libc.string cimport memcpy
 from scipy.linalg.cython_blas cimport daxpy
 from scipy.linalg.cython_lapack cimport dgetrf, dgetrs
 
+from ._torsion_bending cimport coupling, coupling_tangent
+
 import numpy as np
-
-
-cdef void _coupling(const double[:, :, ::1] W, const double[:, ::1] Q4, const double[:, ::1] At,
-                    const double[:, ::1] Ab, const double[:, ::1] Ac, const double[::1] x, double[::1] t,
-                    double[::1] b, double[::1] c, double[::1] mt, double[::1] d, double[::1] gt, double[::1] gl,
-                    double[::1] ft, double[::1] fb, double[::1] fc, double[::1] force) noexcept nogil:
-    """force = dV/dq at x (flexbeam.torsion_bending): the family vectors t, b, c of x; for V4 the pair
-    products mt = t_i t_j and d = c_i c_j - b_i b_j (i <= j, numpy.triu_indices order) and
-    gt = Q4 d, gl = Q4^T mt; the family gradients ft, fb, fc; then force = At^T ft + Ab^T fb + Ac^T fc."""
-    cdef Py_ssize_t i, j, k, p, r, n = x.shape[0], nt = W.shape[0], nl = W.shape[1]
-    cdef Py_ssize_t npt = Q4.shape[0], npl = Q4.shape[1]
-    cdef double w, tb
-    for i in range(nt):
-        w = 0.0
-        for j in range(n):
-            w = w + At[i, j] * x[j]
-        t[i], ft[i] = w, 0.0
-    for i in range(nl):
-        w = tb = 0.0
-        for j in range(n):
-            w = w + Ab[i, j] * x[j]
-            tb = tb + Ac[i, j] * x[j]
-        b[i], c[i], fb[i], fc[i] = w, tb, 0.0, 0.0
-    for i in range(nt):  # V3 = W:(t, b, c)
-        for j in range(nl):
-            tb = t[i] * b[j]
-            w = 0.0
-            for k in range(nl):
-                w = w + W[i, j, k] * c[k]
-                fc[k] = fc[k] + W[i, j, k] * tb
-            ft[i] = ft[i] + w * b[j]
-            fb[j] = fb[j] + w * t[i]
-    p = 0  # V4 = mt . Q4 d
-    for i in range(nt):
-        for j in range(i, nt):
-            mt[p] = t[i] * t[j]
-            p += 1
-    r = 0
-    for i in range(nl):
-        for j in range(i, nl):
-            d[r], gl[r] = c[i] * c[j] - b[i] * b[j], 0.0
-            r += 1
-    for p in range(npt):
-        w = 0.0
-        for r in range(npl):
-            w = w + Q4[p, r] * d[r]
-            gl[r] = gl[r] + Q4[p, r] * mt[p]
-        gt[p] = w
-    p = 0
-    for i in range(nt):
-        for j in range(i, nt):
-            ft[i] = ft[i] + gt[p] * t[j]
-            ft[j] = ft[j] + gt[p] * t[i]
-            p += 1
-    r = 0
-    for i in range(nl):
-        for j in range(i, nl):
-            fb[i] = fb[i] - gl[r] * b[j]  # one statement per entry: i = j adds twice
-            fb[j] = fb[j] - gl[r] * b[i]
-            fc[i] = fc[i] + gl[r] * c[j]
-            fc[j] = fc[j] + gl[r] * c[i]
-            r += 1
-    for j in range(n):
-        w = 0.0
-        for i in range(nt):
-            w = w + At[i, j] * ft[i]
-        for i in range(nl):
-            w = w + Ab[i, j] * fb[i] + Ac[i, j] * fc[i]
-        force[j] = w
-
-
-cdef void _coupling_tangent(const double[:, :, ::1] W, const double[:, ::1] Q4, const double[:, ::1] At,
-                            const double[:, ::1] Ab, const double[:, ::1] Ac, const double[::1] t,
-                            const double[::1] b, const double[::1] c, const double[::1] gt, const double[::1] gl,
-                            double scale, double[:, ::1] Xtt, double[:, ::1] Xll, double[:, ::1] Xtb,
-                            double[:, ::1] Xtc, double[:, ::1] Xbc, double[:, ::1] G, double[::1, :] J) noexcept nogil:
-    """J += scale d2V/dq2 from the family blocks (flexbeam.torsion_bending) of the state that
-    `_coupling` last evaluated (t, b, c, gt, gl)."""
-    cdef Py_ssize_t i, j, k, l, m, p, r, nt = W.shape[0], nl = W.shape[1]
-    cdef double w
-    Xtt[:, :] = 0.0
-    Xll[:, :] = 0.0
-    Xtb[:, :] = 0.0
-    Xtc[:, :] = 0.0
-    Xbc[:, :] = 0.0
-    for i in range(nt):  # V3
-        for j in range(nl):
-            for k in range(nl):
-                w = W[i, j, k]
-                Xtb[i, j] = Xtb[i, j] + w * c[k]
-                Xtc[i, k] = Xtc[i, k] + w * b[j]
-                Xbc[j, k] = Xbc[j, k] + w * t[i]
-    p = 0  # V4: the second derivatives of the pair products, and Jt^T Q4 (-Jb), Jt^T Q4 Jc
-    for i in range(nt):
-        for j in range(i, nt):
-            Xtt[i, j] = Xtt[i, j] + gt[p]  # one statement per entry: i = j adds twice
-            Xtt[j, i] = Xtt[j, i] + gt[p]
-            r = 0
-            for l in range(nl):
-                for m in range(l, nl):
-                    w = Q4[p, r]
-                    Xtb[i, l] = Xtb[i, l] - w * t[j] * b[m]
-                    Xtb[i, m] = Xtb[i, m] - w * t[j] * b[l]
-                    Xtb[j, l] = Xtb[j, l] - w * t[i] * b[m]
-                    Xtb[j, m] = Xtb[j, m] - w * t[i] * b[l]
-                    Xtc[i, l] = Xtc[i, l] + w * t[j] * c[m]
-                    Xtc[i, m] = Xtc[i, m] + w * t[j] * c[l]
-                    Xtc[j, l] = Xtc[j, l] + w * t[i] * c[m]
-                    Xtc[j, m] = Xtc[j, m] + w * t[i] * c[l]
-                    r += 1
-            p += 1
-    r = 0
-    for l in range(nl):
-        for m in range(l, nl):
-            Xll[l, m] = Xll[l, m] + gl[r]
-            Xll[m, l] = Xll[m, l] + gl[r]
-            r += 1
-    _add_pair(At, Xtb, Ab, scale, G, J)
-    _add_pair(At, Xtc, Ac, scale, G, J)
-    _add_pair(Ab, Xbc, Ac, scale, G, J)
-    _add_pair(At, Xtt, At, 0.5 * scale, G, J)  # symmetric blocks: _add_pair adds them twice
-    _add_pair(Ab, Xll, Ab, -0.5 * scale, G, J)
-    _add_pair(Ac, Xll, Ac, 0.5 * scale, G, J)
-
-
-cdef void _add_pair(const double[:, ::1] P, const double[:, ::1] X, const double[:, ::1] Q, double scale,
-                    double[:, ::1] G, double[::1, :] J) noexcept nogil:
-    """J += scale (P^T X Q + Q^T X^T P), with G (len(X), n) as work space."""
-    cdef Py_ssize_t i, j, k, n = J.shape[0], p = X.shape[0], r = X.shape[1]
-    cdef double w
-    for i in range(p):
-        for j in range(n):
-            w = 0.0
-            for k in range(r):
-                w = w + X[i, k] * Q[k, j]
-            G[i, j] = w
-    for i in range(n):
-        for j in range(n):
-            w = 0.0
-            for k in range(p):
-                w = w + P[k, i] * G[k, j]
-            J[i, j] = J[i, j] + scale * w
-            J[j, i] = J[j, i] + scale * w
 
 
 def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::1] Cs, const double[:, ::1] K0,
@@ -250,7 +109,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
             for it in range(newton_max):
                 for j in range(n):
                     xw[j] = x[j] + c3 * acc[j]
-                _coupling(W, Q4, At, Ab, Ac, xw, t3, b3, c3v, mt, d4, gt, gl, ft, fb, fc, f3)
+                coupling(W, Q4, At, Ab, Ac, xw, t3, b3, c3v, mt, d4, gt, gl, ft, fb, fc, f3)
                 for i in range(n):  # residual S a + f3(x_w) - r
                     w = f3[i] - r[i]
                     for j in range(n):
@@ -258,7 +117,7 @@ def march(const double[:, ::1] M, const double[:, ::1] D0, const double[:, :, ::
                     res[i] = w
                 if refactor:  # J = S + c3 K3(x_w)
                     memcpy(&J[0, 0], &S0[0, 0], nn * sizeof(double))
-                    _coupling_tangent(W, Q4, At, Ab, Ac, t3, b3, c3v, gt, gl, c3, Xtt, Xll, Xtb, Xtc, Xbc, G, J)
+                    coupling_tangent(W, Q4, At, Ab, Ac, t3, b3, c3v, gt, gl, c3, Xtt, Xll, Xtb, Xtc, Xbc, G, &J[0, 0], n)
                     dgetrf(&n, &n, &J[0, 0], &n, &pivots[0], &info)
                     refactor = False
                 dgetrs(&trans_n, &n, &one, &J[0, 0], &n, &pivots[0], &res[0], &n, &info)

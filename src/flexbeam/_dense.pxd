@@ -61,3 +61,29 @@ cdef inline void lu_solve(const double* A, int n, const int* piv, double* b) noe
         for j in range(i + 1, n):
             x -= A[i * n + j] * b[j]
         b[i] = x / A[i * n + i]
+
+
+cdef inline void lu_solve_transposed(const double* A, int n, const int* piv, double* b) noexcept nogil:
+    """b <- A^-T b with the factors of `lu_factor` of A (row-major): A^T = U^T L^T P, so U^T, then
+    L^T, then the row exchanges in reverse order. Every inner loop runs along a row of the factors
+    (contiguous, vectorisable): the solve with a matrix stored by columns."""
+    cdef int i, j
+    cdef double x
+    cdef const double* row
+    for i in range(n):
+        row = A + i * n
+        x = b[i] / row[i]
+        b[i] = x
+        for j in range(i + 1, n):
+            b[j] -= row[j] * x
+    for i in range(n - 1, 0, -1):
+        row = A + i * n
+        x = b[i]
+        for j in range(i):
+            b[j] -= row[j] * x
+    for i in range(n - 1, -1, -1):
+        j = piv[i]
+        if j != i:
+            x = b[i]
+            b[i] = b[j]
+            b[j] = x

@@ -58,7 +58,7 @@ class NonlinearConstraints:
 
     def map(self, Z: np.ndarray) -> "NonlinearConstraints":
         """In coordinates eta with q = Z eta."""
-        return NonlinearConstraints(self.c @ Z, np.einsum("mij,ik,jl->mkl", self.P, Z, Z), self.names)
+        return NonlinearConstraints(self.c @ Z, Z.T @ self.P @ Z, self.names)
 
     def select(self, keep: np.ndarray) -> "NonlinearConstraints":
         """The constraints on the coordinates `keep` only (the others being zero)."""

@@ -24,8 +24,11 @@ from typing import Callable
 import numpy as np
 
 from ._alpha_kernel import march
+from ._prescribed_kernel import Stepper
+from .constraints import NonlinearConstraints
 from .equations import MotionEquations
 from .motion import PrescribedMotion
+from .nonlinear_strain import NonlinearStrain
 from .torsion_bending import TorsionBending
 
 
@@ -147,6 +150,50 @@ def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray,
     return out[:, :n], out[:, n : 2 * n], len(h), ""
 
 
+PRESCRIBED_TOL = 1e-10  # the chord iteration's stopping rule: max |change of z| <= tol max |z| (Stepper)
+PRESCRIBED_MAX = 30
+
+
+def prescribed_stepper(eqs: MotionEquations, rho_inf: float, constraint: NonlinearConstraints | None = None,
+                       strain: NonlinearStrain | None = None, coupling: TorsionBending | None = None,
+                       baumgarte: tuple[float, float] | None = None) -> Stepper:
+    """The compiled Arnold-Bruls step loop (`_prescribed_kernel.Stepper`) of these equations and terms,
+    all in the integration coordinates; baumgarte: (alpha, beta) in 1/s for Baumgarte's constraint
+    row, None for the index-3 row."""
+    n = eqs.size
+    c, P = (np.zeros((0, n)), np.zeros((0, n, n))) if constraint is None else (constraint.c, constraint.P)
+    nsd = (np.zeros((0, n)),) * 3 + (np.zeros(0),) if strain is None else (strain.A1, strain.D2, strain.D3, strain.wEA)
+    tb = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
+    return Stepper(eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, c, P, *nsd, *tb,
+                   *_alpha_parameters(rho_inf), baumgarte, PRESCRIBED_TOL, PRESCRIBED_MAX)
+
+
+def _prescribed_run(stepper: Stepper, motion: PrescribedMotion, grid: np.ndarray, d0, v0):
+    """Fixed-grid run of the compiled loop from rest state (d0, v0) at grid[0]; returns (d, v, steps done,
+    message, multipliers at the nodes).
+
+    The motion at every step's end t_{n+1} is sampled at once (left limits where a law has a
+    breakpoint); at a breakpoint inside the grid the run restarts from the right-limit equations.
+    """
+    n, m = stepper.n, stepper.m
+    jumps = np.isin(grid, motion.breakpoints)
+    omega, feat = motion.features(np.where(jumps, np.nextafter(grid, -np.inf), grid)[1:])
+    nodes = np.flatnonzero(jumps[1:-1]) + 1
+    restart = np.full(len(grid) - 1, -1, dtype=np.int_)
+    restart[nodes] = np.arange(len(nodes))
+    omega_r, feat_r = motion.features(grid[nodes]) if len(nodes) else (np.zeros((0, 3)), np.zeros((0, feat.shape[1])))
+    omega0, feat0 = motion.features(grid[:1])
+    z0, lam0 = stepper.accelerations(omega0[0], feat0[0], np.ascontiguousarray(d0, float), np.ascontiguousarray(v0, float))
+    state = np.concatenate([d0, v0, z0, z0, lam0])
+    d, v, lam = np.empty((len(grid), n)), np.empty((len(grid), n)), np.empty((len(grid), m))
+    done, code = stepper.march(np.diff(grid), *map(np.ascontiguousarray, (omega, feat)), restart,
+                               *map(np.ascontiguousarray, (omega_r, feat_r)), state, d, v, lam)
+    if code:
+        why = "non-finite state after" if code == 1 else "Newton iteration did not converge in the step from"
+        return d[: done + 1], v[: done + 1], done, f"{why} t = {grid[done]:.6g} s", lam[: done + 1]
+    return d, v, done, "", lam
+
+
 def _interpolate(grid, d, v, t_out):
     """d and v at the output times by cubic Hermite interpolation of (d, v) at the grid nodes.
 
@@ -215,10 +262,19 @@ def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Setti
 
 
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
-                      coupling: TorsionBending | None = None) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation."""
-    def run(grid):
-        return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
+                      coupling: TorsionBending | None = None, constraint: NonlinearConstraints | None = None,
+                      strain: NonlinearStrain | None = None, baumgarte: tuple[float, float] | None = None) -> Solution:
+    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation.
+
+    With a nonlinear constraint or the NSD strain: the compiled Arnold-Bruls loop (`prescribed_stepper`).
+    """
+    if constraint is not None or strain is not None:
+        def run(grid):
+            return _prescribed_run(prescribed_stepper(eqs, settings.rho_inf, constraint, strain, coupling, baumgarte),
+                                   motion, grid, d0, v0)
+    else:
+        def run(grid):
+            return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
 
     return step_doubling(run, t_out, motion.breakpoints, settings)
 

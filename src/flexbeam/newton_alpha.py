@@ -1,4 +1,5 @@
-"""Generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
+"""The readable reference of the compiled prescribed-motion loop (flexbeam._prescribed_kernel), and its test
+oracle: generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
 
 The deformation equations (linear, in eta after the linear constraints are eliminated) gain the
 NSD axial force f_nl(eta) and the multipliers lam of the nonlinear constraints Phi(eta) = 0
@@ -12,20 +13,17 @@ per step, Newton's method on (eta''_{n+1}, lam) with the exact Jacobian. At a br
 right-limit equations, as for the free base. The constraint row is
 either Phi(eta_{n+1}) = 0 itself ("elimination": the index-3 form, the constraint satisfied to the
 Newton tolerance at every step) or Baumgarte's Phi'' + 2 alpha Phi' + beta^2 Phi = 0 ("baumgarte").
-Each step is a few dense array operations; the loop over steps is Python (these cases are small).
+Each step is a few dense array operations and a full Newton iteration with the exact Jacobian
+formed and solved at every iterate; the loop over steps is Python. `simulate` runs the compiled
+loop; tests/test_prescribed_kernel.py holds the two together.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
-from .constraints import NonlinearConstraints
 from .equations import MotionEquations
-from .integrators import Settings, Solution, _alpha_parameters, step_doubling
+from .integrators import _alpha_parameters
 from .motion import PrescribedMotion
-from .nonlinear_strain import NonlinearStrain
-from .torsion_bending import TorsionBending
 
 NEWTON_TOL = 1e-9  # relative change of eta'' that ends the iteration
 ROUNDOFF_TOL = 1e-6  # ... or below this one, once the changes stop falling (round-off of stiff axial terms)
@@ -37,7 +35,12 @@ def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray)
 
 
 def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
-    """Fixed-grid run; returns (d, v, steps done, message, multipliers at the nodes)."""
+    """Fixed-grid run from (d0, v0) at grid[0]; returns (d, v, steps done, message, multipliers at the nodes).
+
+    constraint: NonlinearConstraints or None; forces: the nonlinear elastic terms (NonlinearStrain,
+    TorsionBending), all in the integration coordinates; baumgarte: (alpha, beta) in 1/s, or None
+    for the index-3 row.
+    """
     am, af, gamma, beta = _alpha_parameters(rho_inf)
     ca = (1.0 - af) / (1.0 - am)
     n = eqs.size
@@ -74,7 +77,7 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
     restart = {int(k): j for j, k in enumerate(np.flatnonzero(jumps))}
     for k in range(len(grid) - 1):
         h = grid[k + 1] - grid[k]
-        if k in restart and k > 0:  # a load or motion law jumps here: accelerations from the right-limit equations
+        if k in restart:  # a load or motion law jumps here: accelerations from the right-limit equations
             j = restart[k]
             force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k]) for term in forces)
             z, lam[k] = accelerations(force, d[k], v[k])
@@ -120,14 +123,3 @@ def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
         d[k + 1], v[k + 1], lam[k + 1] = bd + h * h * beta * a, bv + h * gamma * a, ln
         z = zn
     return d, v, len(grid) - 1, "", lam
-
-
-def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
-                    constraint: NonlinearConstraints | None, forces: Sequence[NonlinearStrain | TorsionBending],
-                    baumgarte: tuple[float, float] | None) -> Solution:
-    """Step doubling over `_run`; constraint and the nonlinear elastic forces in the integration coordinates;
-    baumgarte: (alpha, beta) or None."""
-    def run(grid):
-        return _run(eqs, motion, grid, d0, v0, settings.rho_inf, constraint, forces, baumgarte)
-
-    return step_doubling(run, t_out, motion.breakpoints, settings)

@@ -9,9 +9,8 @@ import numpy as np
 from .coupled import CoupledSystem, excited_coordinates, rest_frequencies
 from .coupled_alpha import coupled_alpha
 from .free_base import FreeBase, rotation_vector
-from .integrators import METHODS, Settings
+from .integrators import METHODS, Settings, generalized_alpha
 from .model import Model
-from .newton_alpha import nonlinear_alpha
 
 
 @dataclass
@@ -90,21 +89,10 @@ def _stats(model, method, sol, integrated, wall):
     }
 
 
-def simulate(model: Model, t_end: float, output_step: float, method: str = "generalized_alpha",
-             settings: Settings | None = None) -> Result:
-    """Integrate the model over [0, t_end] s, output every output_step s.
-
-    Prescribed motion starts from rest (q = q' = 0); a free base from its initial conditions.
-    """
-    if isinstance(model.motion, FreeBase):
-        return _simulate_free(model, t_end, output_step, method, settings or Settings())
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
-    settings = settings or Settings()
-    if settings.initial_step is None:
-        settings = replace(settings, initial_step=initial_step(model, t_end))
-    t_out = output_times(t_end, output_step)
-    start = time.perf_counter()
+def prescribed_terms(model: Model, t_end: float):
+    """(equations, Z, nonlinear constraints, NSD strain, torsion-bending coupling) of a prescribed-motion
+    model over [0, t_end] s in the integration coordinates eta, q = Z eta, of the coordinates that can
+    move (the terms None where absent, or where they cannot act)."""
     omega, features = model.motion.features(np.linspace(0.0, t_end, 1025))  # samples of the motion for `excited`
     zero = np.zeros(model.equations.size)
     nonlinear = model.nonlinear_constraints
@@ -124,8 +112,27 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             keep = model.equations.excited(omega, features, seed + extra)
         else:  # fewer than two of twist, u2, u3 move (planar motion of a symmetric beam): its forces vanish
             coupling = None
-    strain, coupling = (None if f is None else f.select(keep) for f in (strain, coupling))
-    eqs, Z = model.equations.select(keep), model.transform[:, keep]
+    nonlinear, strain, coupling = (None if f is None else f.select(keep) for f in (nonlinear, strain, coupling))
+    return model.equations.select(keep), model.transform[:, keep], nonlinear, strain, coupling
+
+
+def simulate(model: Model, t_end: float, output_step: float, method: str = "generalized_alpha",
+             settings: Settings | None = None) -> Result:
+    """Integrate the model over [0, t_end] s, output every output_step s.
+
+    Prescribed motion starts from rest (q = q' = 0); a free base from its initial conditions.
+    """
+    if isinstance(model.motion, FreeBase):
+        return _simulate_free(model, t_end, output_step, method, settings or Settings())
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    settings = settings or Settings()
+    if settings.initial_step is None:
+        settings = replace(settings, initial_step=initial_step(model, t_end))
+    t_out = output_times(t_end, output_step)
+    start = time.perf_counter()
+    eqs, Z, constraint, strain, coupling = prescribed_terms(model, t_end)
+    zero = np.zeros(eqs.size)
     if settings.observe is None:
         stations, scale = model.observed, _observe_scale(model)
 
@@ -134,21 +141,20 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
             return np.concatenate([s.deformation(q) * scale for s in stations], axis=1)
 
         settings = replace(settings, observe=observe)
-    if nonlinear is not None or strain is not None:  # the Newton generalized-alpha of newton_alpha.py
+    if constraint is not None or strain is not None:  # the Newton iteration of generalized-alpha
         if method != "generalized_alpha":
             raise ValueError(f"method {method!r} is not available with nonlinear constraints or the NSD strain; "
                              "expected generalized_alpha")
         baum = model.baumgarte if model.constraint_method == "baumgarte" else None
-        sol = nonlinear_alpha(eqs, model.motion, t_out, zero[keep], zero[keep], replace(settings, confirm=True),
-                              None if nonlinear is None else nonlinear.select(keep),
-                              [f for f in (strain, coupling) if f is not None], baum)
+        sol = generalized_alpha(eqs, model.motion, t_out, zero, zero, replace(settings, confirm=True),
+                                coupling, constraint, strain, baum)
     else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
-        sol = METHODS[method](eqs, model.motion, t_out, zero[keep], zero[keep], settings, coupling)
+        sol = METHODS[method](eqs, model.motion, t_out, zero, zero, settings, coupling)
     wall = time.perf_counter() - start
     q, q_dot = sol.d @ Z.T, sol.v @ Z.T
     tip = model.tip.deformation(q)
     status, rows = _status(sol, tip, model.beam.length)
-    stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": coupling is not None}
+    stats = _stats(model, method, sol, eqs.size, wall) | {"torsion_bending_active": coupling is not None}
     return Result(sol.t[:rows], q[:rows], q_dot[:rows], tip[:rows], model.constraint_residual(q[:rows]), status, stats)
 
 

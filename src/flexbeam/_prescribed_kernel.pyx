@@ -1,0 +1,515 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""Compiled Arnold-Bruls generalized-alpha for prescribed motion (docs/derivation.md sections 7, 10.3, 13).
+
+One step loop for every prescribed case: the deformation equations at t_{n+1},
+
+    M z + C(t) v + K(t) d + f_tb(d) + f_nsd(d) + G(d)^T lam = f(t),   Phi(d) = 0 (or Baumgarte's row),
+
+with C = D0 + sum_k omega_k C_k, K = K0 + sum_m c_m K_m, f = sum_m c_m f_m contracted from the
+stacks of MotionEquations, f_tb the torsion-bending force (_torsion_bending.pxd), f_nsd the NSD
+axial force (flexbeam.nonlinear_strain), Phi the nonlinear constraints c q - 1/2 q^T P q
+(flexbeam.constraints.NonlinearConstraints). The Python reference is flexbeam.newton_alpha._run;
+tests/test_prescribed_kernel.py holds the two together, term by term and on whole runs.
+
+Per step, from (d, v, a, z, lam) at t_n: bd = d + h v + h^2 (1/2 - beta) a, bv = v + h (1 - gamma) a,
+ac = (af z - am a) / (1 - am) and, for a trial z_{n+1}, a_{n+1} = ca z_{n+1} + ac (ca = (1 - af) / (1 - am)),
+d_{n+1} = bd + beta h^2 a_{n+1}, v_{n+1} = bv + gamma h a_{n+1}. The residual is
+
+    r = S z_{n+1} + C (bv + gamma h ac) + K (bd + beta h^2 ac) - f + f_tb + f_nsd + G^T lam,
+    S = M + gamma' h C + beta' h^2 K   (gamma' = ca gamma, beta' = ca beta),
+
+S formed once per distinct (step, motion state). Without nonlinear terms the step is one solve
+with S, LU-factored once per distinct (step, motion state). With them, a chord (modified Newton)
+iteration on (z_{n+1}, lam) from (z_n, lam_n), with the matrix
+
+    [ S + beta' h^2 (K_tb + K_nsd - lam . P)   G^T ]
+    [ Jc                                        0  ]
+
+(Jc = G for the index-3 row Phi / (beta' h^2), the derivative of Baumgarte's row otherwise) kept
+from step to step and formed and factored again only when an iteration contracts the change by
+less than a factor 10. It stops when max |change of z| <= tol max |z|, or when the error left at
+the observed contraction rate rho = change / last change < 1/2, rho / (1 - rho) times the change,
+is within that. A step whose end falls on a breakpoint of a law uses the left limit there; when
+`march` is told to restart at a node, z and lam are first recomputed from the right-limit equations
+(with Phi'' = 0) and a = z. Dense LU from _dense.pxd (no SciPy). Matrices are row-major.
+"""
+from libc.math cimport isfinite, fabs
+from libc.string cimport memcpy, memset
+
+from ._dense cimport lu_factor, lu_solve, lu_solve_transposed
+from ._torsion_bending cimport coupling, coupling_tangent
+
+import numpy as np
+
+cdef double SLOW = 0.1  # a new matrix when an iteration reduces the change by less than this factor
+
+
+cdef class Stepper:
+    """The equations of one prescribed-motion model in the integration coordinates, and the step loop.
+
+    Arrays (SI units, per unit of the coordinates): M, D0, K0 (n, n); Cs (3, n, n); Ks (nf, n, n);
+    Fs (nf, n) (MotionEquations); c (m, n), P (m, n, n) the nonlinear constraints (m = 0: none);
+    A1, D2, D3 (nx, n) and wEA (nx,) the NSD strain (nx = 0: none); W, Q4, At, Ab, Ac the
+    torsion-bending tensors (W of shape (0, 0, 0): none); am, af, gamma, beta the generalized-alpha
+    parameters; baumgarte (alpha, beta) in 1/s, or None for the index-3 row; tol, max_iterations:
+    the stopping rule of the chord iteration. The factorisation kept by the chord iteration (and the
+    cached S) belong to the Stepper: successive `march` calls continue one run exactly.
+    Counters: iterations (solves with the step matrix), factorizations.
+    """
+
+    cdef const double[:, ::1] Mt, D0t, K0t, Fs, c, A1, D2, D3, Q4, At, Ab, Ac
+    cdef const double[:, :, ::1] Cst, Kst, P, W
+    cdef const double[::1] wEA
+    cdef public double am, af, gamma, beta, tol
+    cdef double alpha_b, beta_b
+    cdef bint baumgarte, nonlinear, have_coef, have_S, refactor, damped
+    cdef public int max_iterations
+    cdef public long iterations, factorizations
+    cdef readonly int n, m
+    cdef int N, nf, nx
+    cdef double[:, ::1] Ct, Kt, St, T, H, Xtt, Xll, Xtb, Xtc, Xbc, G3, Gm
+    cdef double[::1] f, J, A2, key, phi, px, x, xd, r, work, s2, s3, eps, tb_t, tb_b, tb_c, tb_mt, tb_d, tb_gt, tb_gl
+    cdef double[::1] tb_ft, tb_fb, tb_fc, fnl
+    cdef int[::1] piv, piv2
+    cdef double S_h
+
+    def __init__(self, M, D0, Cs, K0, Ks, Fs, c, P, A1, D2, D3, wEA, W, Q4, At, Ab, Ac,
+                 double am, double af, double gamma, double beta, baumgarte, double tol, int max_iterations):
+        arr = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        tr = lambda a: arr(np.swapaxes(a, -1, -2))  # noqa: E731  (stored by columns: the loops run along rows)
+        self.Mt, self.D0t, self.Cst, self.K0t, self.Kst, self.Fs = tr(M), tr(D0), tr(Cs), tr(K0), tr(Ks), arr(Fs)
+        self.damped = bool(np.any(D0))
+        self.c, self.P = arr(c), arr(P)
+        self.A1, self.D2, self.D3, self.wEA = arr(A1), arr(D2), arr(D3), arr(wEA)
+        self.W, self.Q4, self.At, self.Ab, self.Ac = arr(W), arr(Q4), arr(At), arr(Ab), arr(Ac)
+        self.am, self.af, self.gamma, self.beta = am, af, gamma, beta
+        self.baumgarte = baumgarte is not None
+        self.alpha_b, self.beta_b = (0.0, 0.0) if baumgarte is None else (float(baumgarte[0]), float(baumgarte[1]))
+        self.tol, self.max_iterations = tol, max_iterations
+        n, m = self.Mt.shape[0], self.c.shape[0]
+        nt, nl, nx = self.W.shape[0], self.W.shape[1], self.A1.shape[0]
+        self.n, self.m, self.N, self.nf, self.nx = n, m, n + m, self.Kst.shape[0], nx
+        self.nonlinear = m > 0 or nx > 0 or nt > 0
+        self.Ct, self.Kt, self.St, self.T = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+        self.H, self.Gm = np.zeros((nx, n)), np.zeros((m, n))
+        self.f, self.x, self.xd, self.fnl, self.px = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        self.r, self.work = np.zeros(n + m), np.zeros(n + m)
+        self.J, self.A2 = np.zeros((n + m) ** 2), np.zeros((n + m) ** 2)
+        self.piv, self.piv2 = np.zeros(n + m, dtype=np.intc), np.zeros(n + m, dtype=np.intc)
+        self.key, self.phi = np.zeros(3 + self.nf), np.zeros(m)
+        self.s2, self.s3, self.eps = np.zeros(nx), np.zeros(nx), np.zeros(nx)
+        self.tb_t, self.tb_ft = np.zeros(nt), np.zeros(nt)
+        self.tb_b, self.tb_c, self.tb_fb, self.tb_fc = np.zeros(nl), np.zeros(nl), np.zeros(nl), np.zeros(nl)
+        self.tb_mt, self.tb_gt = np.zeros(self.Q4.shape[0]), np.zeros(self.Q4.shape[0])
+        self.tb_d, self.tb_gl = np.zeros(self.Q4.shape[1]), np.zeros(self.Q4.shape[1])
+        self.Xtt, self.Xll, self.Xtb = np.zeros((nt, nt)), np.zeros((nl, nl)), np.zeros((nt, nl))
+        self.Xtc, self.Xbc, self.G3 = np.zeros((nt, nl)), np.zeros((nl, nl)), np.zeros((max(nt, nl), n))
+        self.have_coef, self.have_S, self.refactor = False, False, True
+        self.iterations, self.factorizations = 0, 0
+
+    # ---- the terms ---------------------------------------------------------------------------
+
+    cdef void _coefficients(self, const double* omega, const double* feat) noexcept nogil:
+        """C^T, K^T, f of the motion state (omega (3,) rad/s, feat (nf,)); remembered as self.key."""
+        cdef int i, j, n = self.n, nn = self.n * self.n
+        cdef double w
+        cdef double* Cp = &self.Ct[0, 0]
+        cdef double* Kp = &self.Kt[0, 0]
+        cdef const double* src
+        memcpy(Cp, &self.D0t[0, 0], nn * sizeof(double))
+        memcpy(Kp, &self.K0t[0, 0], nn * sizeof(double))
+        memset(&self.f[0], 0, n * sizeof(double))
+        self.damped = False
+        for i in range(nn):
+            if Cp[i] != 0.0:
+                self.damped = True
+                break
+        for i in range(3):
+            w = omega[i]
+            self.key[i] = w
+            if w != 0.0:
+                self.damped = True
+                src = &self.Cst[i, 0, 0]
+                for j in range(nn):
+                    Cp[j] += w * src[j]
+        for i in range(self.nf):
+            w = feat[i]
+            self.key[3 + i] = w
+            if w != 0.0:
+                src = &self.Kst[i, 0, 0]
+                for j in range(nn):
+                    Kp[j] += w * src[j]
+                for j in range(n):
+                    self.f[j] += w * self.Fs[i, j]
+        self.have_coef = True
+        self.have_S = False
+
+    cdef void _motion(self, const double* omega, const double* feat) noexcept nogil:
+        """Contract C, K, f unless they already hold this motion state."""
+        cdef int i
+        if self.have_coef:
+            for i in range(3):
+                if omega[i] != self.key[i]:
+                    break
+            else:
+                for i in range(self.nf):
+                    if feat[i] != self.key[3 + i]:
+                        break
+                else:
+                    return
+        self._coefficients(omega, feat)
+
+    cdef void _strain(self, const double* x, double* force) noexcept nogil:
+        """force += f_nsd(x) = A1^T (w (eps - A1 x)) + D2^T (w eps s2) + D3^T (w eps s3) (the part beyond
+        K0 x of dV_axial/dx, flexbeam.nonlinear_strain); keeps s2, s3, eps for `_strain_tangent`."""
+        cdef int i, k, n = self.n
+        cdef double a, b, l, e, w
+        cdef const double* A1k
+        cdef const double* D2k
+        cdef const double* D3k
+        for k in range(self.nx):
+            A1k, D2k, D3k = &self.A1[k, 0], &self.D2[k, 0], &self.D3[k, 0]
+            l = a = b = 0.0
+            for i in range(n):
+                l += A1k[i] * x[i]
+                a += D2k[i] * x[i]
+                b += D3k[i] * x[i]
+            e = l + 0.5 * (a * a + b * b)
+            self.s2[k], self.s3[k], self.eps[k] = a, b, e
+            w = self.wEA[k]
+            l, a, b = w * (e - l), w * e * a, w * e * b
+            for i in range(n):
+                force[i] += l * A1k[i] + a * D2k[i] + b * D3k[i]
+
+    cdef void _strain_tangent(self, double* T) noexcept nogil:
+        """T (n x n) += d f_nsd / dx at the state `_strain` last evaluated: sum_k w_k [A1_k h_k^T + h_k A1_k^T
+        + h_k h_k^T + eps_k (D2_k D2_k^T + D3_k D3_k^T)], h_k = s2_k D2_k + s3_k D3_k."""
+        cdef int i, j, k, n = self.n
+        cdef double w, we, a, hi
+        cdef double* h
+        cdef const double* A1k
+        cdef const double* D2k
+        cdef const double* D3k
+        for k in range(self.nx):
+            A1k, D2k, D3k, h = &self.A1[k, 0], &self.D2[k, 0], &self.D3[k, 0], &self.H[k, 0]
+            for i in range(n):
+                h[i] = self.s2[k] * D2k[i] + self.s3[k] * D3k[i]
+            w = self.wEA[k]
+            we = w * self.eps[k]
+            for i in range(n):
+                a, hi = w * A1k[i], w * h[i]
+                for j in range(n):
+                    T[i * n + j] += a * h[j] + hi * (A1k[j] + h[j]) + we * (D2k[i] * D2k[j] + D3k[i] * D3k[j])
+
+    cdef void _elastic(self, const double* x, double* force) noexcept nogil:
+        """force += f_tb(x) + f_nsd(x)."""
+        cdef int i
+        if self.nx:
+            self._strain(x, force)
+        if self.W.shape[0]:
+            if &self.x[0] != x:
+                memcpy(&self.x[0], x, self.n * sizeof(double))
+            coupling(self.W, self.Q4, self.At, self.Ab, self.Ac, self.x, self.tb_t, self.tb_b, self.tb_c, self.tb_mt,
+                     self.tb_d, self.tb_gt, self.tb_gl, self.tb_ft, self.tb_fb, self.tb_fc, self.fnl)
+            for i in range(self.n):
+                force[i] += self.fnl[i]
+
+    cdef void _elastic_tangent(self, double* T) noexcept nogil:
+        """T (n x n) += K_tb + K_nsd at the state `_elastic` last evaluated."""
+        if self.nx:
+            self._strain_tangent(T)
+        if self.W.shape[0]:
+            coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
+                             self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, T, self.n)
+
+    cdef void _gradient(self, const double* x, double* phi) noexcept nogil:
+        """Gm = G(x) = c - P x (m, n) and phi = Phi(x) = c x - 1/2 x^T P x (m,)."""
+        cdef int i, l
+        cdef double w
+        cdef double* px = &self.px[0]
+        for l in range(self.m):
+            self._product(l, x, px)
+            w = 0.0
+            for i in range(self.n):
+                self.Gm[l, i] = self.c[l, i] - px[i]
+                w += (self.c[l, i] - 0.5 * px[i]) * x[i]
+            phi[l] = w
+
+    cdef inline void _product(self, int l, const double* x, double* out) noexcept nogil:
+        """out = P_l x (P_l symmetric: summed by rows, vectorisable)."""
+        cdef int i, j, n = self.n
+        cdef const double* row
+        memset(out, 0, n * sizeof(double))
+        for j in range(n):
+            row = &self.P[l, j, 0]
+            for i in range(n):
+                out[i] += row[i] * x[j]
+
+    # ---- accelerations from the equations ----------------------------------------------------
+
+    cdef int _accelerations(self, const double* d, const double* v, double* z, double* lam) noexcept nogil:
+        """(z, lam) of M z + C v + K d - f + f_tb + f_nsd + G^T lam = 0, G z = v^T P v (Phi'' = 0), with
+        the coefficients in C, K, f. Returns 0, or the failed pivot of the augmented matrix."""
+        cdef int i, j, l, n = self.n, N = self.N, info
+        cdef double w
+        cdef double* A = &self.A2[0]
+        cdef double* b = &self.work[0]
+        for i in range(n):
+            b[i] = self.f[i]
+            self.r[i] = 0.0
+            for j in range(n):
+                A[i * N + j] = self.Mt[j, i]
+        for j in range(n):
+            for i in range(n):
+                b[i] -= self.Ct[j, i] * v[j] + self.Kt[j, i] * d[j]
+        self._elastic(d, &self.r[0])
+        for i in range(n):
+            b[i] -= self.r[i]
+        if self.m:
+            self._gradient(d, &self.phi[0])
+        for l in range(self.m):
+            self._product(l, v, &self.px[0])
+            w = 0.0
+            for i in range(n):
+                w += v[i] * self.px[i]
+            b[n + l] = w
+            for i in range(n):
+                A[(n + l) * N + i] = self.Gm[l, i]
+                A[i * N + n + l] = self.Gm[l, i]
+            for j in range(self.m):
+                A[(n + l) * N + n + j] = 0.0
+        info = lu_factor(A, N, &self.piv2[0])
+        if info:
+            return info
+        lu_solve(A, N, &self.piv2[0], b)
+        memcpy(z, b, n * sizeof(double))
+        for l in range(self.m):
+            lam[l] = b[n + l]
+        return 0
+
+    def accelerations(self, const double[::1] omega, const double[::1] feat, const double[::1] d, const double[::1] v):
+        """(z, lam) from the equations at the motion state (omega (3,) rad/s, feat (nf,)) and state d, v."""
+        z, lam = np.zeros(self.n), np.zeros(self.m)
+        cdef double[::1] zv = z, lv = lam
+        self._coefficients(&omega[0], &feat[0])
+        if self._accelerations(&d[0], &v[0], &zv[0], &lv[0] if self.m else NULL):
+            raise np.linalg.LinAlgError("singular mass matrix of the accelerations")
+        return z, lam
+
+    # ---- the terms, for the tests --------------------------------------------------------------
+
+    def elastic(self, const double[::1] x):
+        """(f_tb + f_nsd, K_tb + K_nsd) at x (n,): N and N/m per unit of the coordinates."""
+        force = np.zeros(self.n)
+        cdef double[::1] fv = force
+        self._elastic(&x[0], &fv[0])
+        self.T[:, :] = 0.0
+        self._elastic_tangent(&self.T[0, 0])
+        return force, np.array(self.T)
+
+    def constraint(self, const double[::1] x):
+        """(Phi(x) (m,) m, G(x) (m, n))."""
+        phi = np.zeros(self.m)
+        cdef double[::1] pv = phi
+        self._gradient(&x[0], &pv[0])
+        return phi, np.array(self.Gm)
+
+    # ---- the step loop -------------------------------------------------------------------------
+
+    cdef int _factor(self, double h, const double* x, const double* xd, const double* zn, const double* ln) noexcept nogil:
+        """Form the step matrix at the iterate (x, xd, zn, ln) by columns (J^T row-major, for
+        lu_solve_transposed) and LU-factor it; the elastic terms at x must have been evaluated
+        (`_elastic`). Returns lu_factor's code."""
+        cdef int i, j, l, n = self.n, N = self.N
+        cdef double ca = (1.0 - self.af) / (1.0 - self.am)
+        cdef double bh = self.beta * h * h * ca, gh = self.gamma * h * ca, ab = self.alpha_b, bb = self.beta_b
+        cdef double* J = &self.J[0]
+        cdef double* T = &self.T[0, 0]
+        cdef double* px = &self.px[0]
+        cdef const double* Pl
+        memset(T, 0, n * n * sizeof(double))
+        if self.nonlinear:
+            self._elastic_tangent(T)  # symmetric, as -lam . P
+            for l in range(self.m):
+                Pl = &self.P[l, 0, 0]
+                for i in range(n * n):
+                    T[i] -= ln[l] * Pl[i]
+        for j in range(n):
+            for i in range(n):
+                J[j * N + i] = self.St[j, i] + bh * T[j * n + i]
+        for l in range(self.m):  # G^T (row n + l of J^T), the constraint row (column n + l) and the zero block
+            if self.baumgarte:  # d/dz of G z - xd^T P xd + 2 alpha G xd + beta^2 Phi, x and xd depending on z
+                for i in range(n):
+                    self.work[i] = bh * zn[i] + (2.0 * gh + 2.0 * ab * bh) * xd[i]
+                self._product(l, &self.work[0], px)
+            for i in range(n):
+                J[(n + l) * N + i] = self.Gm[l, i]
+                if self.baumgarte:
+                    J[i * N + n + l] = self.Gm[l, i] * (1.0 + 2.0 * ab * gh + bb * bb * bh) - px[i]
+                else:
+                    J[i * N + n + l] = self.Gm[l, i]
+            for j in range(self.m):
+                J[(n + j) * N + n + l] = 0.0
+        self.factorizations += 1
+        return lu_factor(J, N, &self.piv[0])
+
+    cdef void _form_S(self, double h) noexcept nogil:
+        """S^T = M^T + gamma' h C^T + beta' h^2 K^T for the step h (s)."""
+        cdef int i, nn = self.n * self.n
+        cdef double ca = (1.0 - self.af) / (1.0 - self.am)
+        cdef double gh = self.gamma * h * ca, bh = self.beta * h * h * ca
+        cdef double* Sp = &self.St[0, 0]
+        cdef const double* Mp = &self.Mt[0, 0]
+        cdef double* Cp = &self.Ct[0, 0]
+        cdef double* Kp = &self.Kt[0, 0]
+        for i in range(nn):
+            Sp[i] = Mp[i] + gh * Cp[i] + bh * Kp[i]
+        self.S_h = h
+        self.have_S = True
+
+    def march(self, const double[::1] h, const double[:, ::1] omega, const double[:, ::1] feat,
+              const long[::1] restart, const double[:, ::1] omega_r, const double[:, ::1] feat_r,
+              double[::1] state, double[:, ::1] d_out, double[:, ::1] v_out, double[:, ::1] lam_out):
+        """Take the steps h (N,) s from the state (d, v, a, z, lam) = state (4 n + m,) at the first node.
+
+        omega (N, 3), feat (N, nf): the motion at each step's end (left limits on breakpoints);
+        restart (N,): -1, or for a step from a node where a law jumps, the row of omega_r, feat_r
+        (the right limits there) from which z and lam are recomputed before the step (a = z).
+        d_out, v_out (N + 1, n), lam_out (N + 1, m): the nodes, row 0 the first (lam: its right limit
+        at a restart). On return
+        `state` holds the last node reached. Returns (steps done, code): code 0 all done, 1 a
+        non-finite state in the next step, 2 the iteration did not converge in it.
+        """
+        cdef int n = self.n, m = self.m, N = self.N, i, j, l, it, k, steps = h.shape[0]
+        cdef double* d = &state[0]
+        cdef double* v = d + n
+        cdef double* a = d + 2 * n
+        cdef double* z = d + 3 * n
+        cdef double* lam = d + 4 * n
+        cdef double* x = &self.x[0]
+        cdef double* xd = &self.xd[0]
+        cdef double* r = &self.r[0]
+        cdef double* px = &self.px[0]
+        cdef double* phi = &self.phi[0] if m else NULL
+        cdef const double* row
+        cdef const double* row2
+        cdef double am = self.am, af = self.af, gamma = self.gamma, beta = self.beta
+        cdef double ca = (1.0 - af) / (1.0 - am), hk, bh, w, xj, yj, change, size, last, anew
+        cdef double ab = self.alpha_b, bb = self.beta_b
+        cdef double[::1] znv = np.zeros(n), lnv = np.zeros(max(m, 1)), bdv = np.zeros(n), bvv = np.zeros(n)
+        cdef double[::1] acv = np.zeros(n), r0v = np.zeros(n)
+        cdef double* zn = &znv[0]
+        cdef double* ln = &lnv[0]
+        cdef double* bd = &bdv[0]
+        cdef double* bv = &bvv[0]
+        cdef double* ac = &acv[0]
+        cdef double* r0 = &r0v[0]
+        cdef bint converged
+        memcpy(&d_out[0, 0], d, n * sizeof(double))
+        memcpy(&v_out[0, 0], v, n * sizeof(double))
+        for l in range(m):
+            lam_out[0, l] = lam[l]
+        for k in range(steps):
+            hk = h[k]
+            bh = beta * hk * hk * ca
+            if restart[k] >= 0:  # a law jumps at this node: the accelerations of the right-limit equations
+                self._coefficients(&omega_r[restart[k], 0], &feat_r[restart[k], 0])
+                if self._accelerations(d, v, z, lam):
+                    return k, 1
+                memcpy(a, z, n * sizeof(double))
+                for l in range(m):
+                    lam_out[k, l] = lam[l]
+            self._motion(&omega[k, 0], &feat[k, 0])
+            if not self.have_S or hk != self.S_h:
+                self._form_S(hk)
+                if not self.nonlinear:
+                    self.refactor = True
+            for i in range(n):
+                bd[i] = d[i] + hk * v[i] + hk * hk * (0.5 - beta) * a[i]
+                bv[i] = v[i] + hk * (1.0 - gamma) * a[i]
+                ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
+                x[i] = bd[i] + beta * hk * hk * ac[i]  # d_{n+1} and v_{n+1} at z_{n+1} = 0
+                xd[i] = bv[i] + gamma * hk * ac[i]
+                zn[i] = z[i]
+                r0[i] = -self.f[i]
+            for j in range(n):  # r0 = C xd + K x - f: the part of the residual not proportional to z_{n+1}
+                row, xj, yj = &self.Kt[j, 0], x[j], xd[j]
+                for i in range(n):
+                    r0[i] += row[i] * xj
+                if self.damped:
+                    row2 = &self.Ct[j, 0]
+                    for i in range(n):
+                        r0[i] += row2[i] * yj
+            for l in range(m):
+                ln[l] = lam[l]
+            last, converged = -1.0, False
+            for it in range(self.max_iterations):
+                memcpy(r, r0, n * sizeof(double))
+                for j in range(n):  # r = S zn + r0 (+ the nonlinear terms below)
+                    row, xj = &self.St[j, 0], zn[j]
+                    for i in range(n):
+                        r[i] += row[i] * xj
+                if self.nonlinear:
+                    for i in range(n):
+                        anew = ca * zn[i] + ac[i]
+                        x[i] = bd[i] + beta * hk * hk * anew
+                        xd[i] = bv[i] + gamma * hk * anew
+                    self._elastic(x, r)
+                    if m:
+                        self._gradient(x, phi)
+                        for l in range(m):
+                            for i in range(n):
+                                r[i] += self.Gm[l, i] * ln[l]
+                            if self.baumgarte:  # G z - xd^T P xd + 2 alpha G xd + beta^2 Phi
+                                self._product(l, xd, px)
+                                w = 0.0
+                                for i in range(n):
+                                    w += self.Gm[l, i] * (zn[i] + 2.0 * ab * xd[i]) - xd[i] * px[i]
+                                r[n + l] = w + bb * bb * phi[l]
+                            else:  # index 3: Phi(d_{n+1}) = 0, scaled by 1 / (beta' h^2)
+                                r[n + l] = phi[l] / bh
+                if self.refactor:
+                    if self._factor(hk, x, xd, zn, ln):
+                        return k, 1
+                    self.refactor = False
+                lu_solve_transposed(&self.J[0], N, &self.piv[0], r)
+                self.iterations += 1
+                change, size = 0.0, 0.0
+                for i in range(n):
+                    zn[i] -= r[i]
+                    if fabs(r[i]) > change:
+                        change = fabs(r[i])
+                    if fabs(zn[i]) > size:
+                        size = fabs(zn[i])
+                for l in range(m):
+                    ln[l] -= r[n + l]
+                if not self.nonlinear:
+                    converged = True
+                    break
+                if not isfinite(change):
+                    return k, 1
+                # converged when the change, or the error it leaves at the observed contraction rate
+                # rho (rho / (1 - rho) times the change), is within the tolerance
+                if change <= self.tol * size or (0.0 <= last and change < 0.5 * last
+                                                 and change * change <= self.tol * size * (last - change)):
+                    converged = True
+                    break
+                if last >= 0.0 and change > SLOW * last:
+                    self.refactor = True  # the chord contracts slowly: a new matrix
+                last = change
+            if not converged:
+                self.refactor = True
+                return k, 2
+            for i in range(n):
+                anew = ca * zn[i] + ac[i]
+                w = bd[i] + beta * hk * hk * anew
+                if not (isfinite(anew) and isfinite(w)):
+                    return k, 1
+                d_out[k + 1, i] = w
+                v_out[k + 1, i] = bv[i] + gamma * hk * anew
+            for i in range(n):
+                d[i], v[i], a[i], z[i] = d_out[k + 1, i], v_out[k + 1, i], ca * zn[i] + ac[i], zn[i]
+            for l in range(m):
+                lam[l] = ln[l]
+                lam_out[k + 1, l] = ln[l]
+        return steps, 0

@@ -1,0 +1,130 @@
+"""The compiled prescribed-motion loop (flexbeam._prescribed_kernel) against its readable reference.
+
+Term by term on random states: the NSD strain force, the torsion-bending force and the nonlinear
+constraint against their Python forms (round-off), the compiled tangents against finite differences
+of the compiled forces. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
+Newton, Python) on the same grid, with a breakpoint of the motion inside the run.
+"""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from flexbeam import newton_alpha
+from flexbeam.integrators import _prescribed_run, prescribed_stepper, step_grid
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import prescribed_terms
+
+RHO_INF = 0.8
+
+
+def terms(name, modes=None, ramp_time=None, **keys):
+    """(scenario, equations, constraint, strain, coupling) of a built-in with [model], [ends] or
+    [simulation] keys replaced."""
+    raw, _ = load(name)
+    raw = copy.deepcopy(raw)
+    raw["modes"].update(modes or {})
+    if ramp_time is not None:
+        raw["motion"]["chain"][0]["ramp_time"] = ramp_time
+    for key, value in keys.items():
+        table = "ends" if key in ("root", "tip") else "model" if key in ("formulation", "torsion_bending") else "simulation"
+        raw.setdefault(table, {})[key] = value
+    sc = parse(raw)
+    eqs, _, constraint, strain, coupling = prescribed_terms(sc.model, sc.t_end)
+    return sc, eqs, constraint, strain, coupling
+
+
+@pytest.fixture(scope="module")
+def strip():
+    return terms("strip", modes={"lateral": 8})
+
+
+@pytest.fixture(scope="module")
+def nsd_strip():
+    return terms("strip", modes={"lateral": 8}, formulation="nsd")
+
+
+@pytest.fixture(scope="module")
+def channel():
+    return terms("channel3d")
+
+
+def tangent_by_differences(force, x, step):
+    return np.stack([(force(x + step * e) - force(x - step * e)) / (2 * step) for e in np.eye(len(x))], axis=1)
+
+
+def check_elastic(eqs, term, stepper, x):
+    f, K = stepper.elastic(x)
+    f_py, K_py = term.force_and_tangent(x)
+    scale = np.abs(f_py).max()
+    if hasattr(term, "quadratic_stiffness"):  # NSD: the Python form subtracts K_axial x from the full gradient
+        scale += np.abs(term.quadratic_stiffness @ x).max()
+    assert np.abs(f - f_py).max() <= 1e-12 * scale
+    step = 1e-6 * np.abs(x).max()
+    K_fd = tangent_by_differences(lambda y: stepper.elastic(y)[0], x, step)
+    assert np.abs(K - K_fd).max() <= 1e-6 * np.abs(K).max()
+    assert np.abs(K - K_py).max() <= 1e-11 * np.abs(K_py).max()
+
+
+def test_nsd_strain_force_and_tangent(nsd_strip):
+    _, eqs, _, strain, _ = nsd_strip
+    stepper = prescribed_stepper(eqs, RHO_INF, strain=strain)
+    rng = np.random.default_rng(3)
+    for scale in (1e-4, 1e-2):
+        check_elastic(eqs, strain, stepper, scale * rng.normal(size=eqs.size))
+
+
+def test_torsion_bending_force_and_tangent(channel):
+    _, eqs, _, _, coupling = channel
+    assert coupling is not None
+    stepper = prescribed_stepper(eqs, RHO_INF, coupling=coupling)
+    rng = np.random.default_rng(4)
+    for scale in (1e-3, 1e-1):
+        check_elastic(eqs, coupling, stepper, scale * rng.normal(size=eqs.size))
+
+
+def test_nonlinear_constraint_value_and_gradient(strip):
+    _, eqs, constraint, _, _ = strip
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint)
+    x = 1e-2 * np.random.default_rng(5).normal(size=eqs.size)
+    phi, G = stepper.constraint(x)
+    assert np.abs(phi - constraint.value(x)).max() <= 1e-14 * np.abs(x).max()
+    assert np.abs(G - constraint.gradient(x)).max() <= 1e-14 * np.abs(constraint.c).max()
+
+
+def compare_runs(sc, eqs, constraint, strain, coupling, baumgarte=None, step=1.25e-4, t_end=0.08):
+    """Max difference of the compiled run from the Python reference over the nodes, in units of the
+    peak of each: coordinates d, rates v, multipliers lam."""
+    motion = sc.model.motion
+    grid = step_grid(t_end, step, motion.breakpoints)
+    assert np.isin(motion.breakpoints, grid[1:-1]).any()  # the left-limit and restart path is taken
+    zero = np.zeros(eqs.size)
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling, baumgarte)
+    d, v, steps, message, lam = _prescribed_run(stepper, motion, grid, zero, zero)
+    forces = [f for f in (strain, coupling) if f is not None]
+    d_py, v_py, steps_py, message_py, lam_py = newton_alpha._run(eqs, motion, grid, zero, zero, RHO_INF, constraint,
+                                                                 forces, baumgarte)
+    assert message == message_py == "" and steps == steps_py == len(grid) - 1
+    rel = lambda a, b: np.abs(a - b).max() / np.abs(b).max() if b.size else 0.0  # noqa: E731
+    return rel(d, d_py), rel(v, v_py), rel(lam, lam_py)
+
+
+@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "torsion_bending_held_tip"])
+def test_compiled_run_agrees_with_the_python_reference(case):
+    """Strip (8 lateral modes) held at both ends with a 0.05 s ramp, run 0.08 s (the ramp's end inside):
+    index-3 and Baumgarte rows, NSD; the channel held at its tip with the torsion-bending coupling
+    (a 5 s ramp, run 6 s). The reference's full Newton converges quadratically, far below the
+    compiled chord iteration's tolerance (1e-10 of max |z|); measured differences 1e-10 (index 3),
+    1.1e-8 (Baumgarte), 1.7e-9 (NSD), 9e-9 (the channel) of peak."""
+    if case == "torsion_bending_held_tip":
+        sc, eqs, constraint, strain, coupling = terms("channel3d", tip="clamped", ramp_time=5.0)
+        assert constraint is not None and coupling is not None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2, t_end=6.0)
+    else:
+        sc, eqs, constraint, strain, coupling = terms("strip", modes={"lateral": 8}, ramp_time=0.05,
+                                                      formulation="nsd" if case == "nsd" else "aigc")
+        baumgarte = (50.0, 50.0) if case == "baumgarte" else None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, baumgarte)
+    assert max(diff) < 3e-8, diff
