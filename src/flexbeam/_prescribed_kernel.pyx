@@ -316,6 +316,10 @@ cdef class Stepper:
 
     # ---- the step loop -------------------------------------------------------------------------
 
+    def reset(self):
+        """Forget the cached coefficients, S and the factorisation: the next `march` starts a new run."""
+        self.have_coef, self.have_S, self.refactor = False, False, True
+
     cdef int _factor(self, double h, const double* x, const double* xd, const double* zn, const double* ln) noexcept nogil:
         """Form the step matrix at the iterate (x, xd, zn, ln) by columns (J^T row-major, for
         lu_solve_transposed) and LU-factor it; the elastic terms at x must have been evaluated
@@ -430,7 +434,7 @@ cdef class Stepper:
                 ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
                 x[i] = bd[i] + beta * hk * hk * ac[i]  # d_{n+1} and v_{n+1} at z_{n+1} = 0
                 xd[i] = bv[i] + gamma * hk * ac[i]
-                zn[i] = z[i]
+                zn[i] = z[i] if self.nonlinear else 0.0  # linear: one solve for z_{n+1} = -S^-1 r0
                 r0[i] = -self.f[i]
             for j in range(n):  # r0 = C xd + K x - f: the part of the residual not proportional to z_{n+1}
                 row, xj, yj = &self.Kt[j, 0], x[j], xd[j]
@@ -445,11 +449,11 @@ cdef class Stepper:
             last, converged = -1.0, False
             for it in range(self.max_iterations):
                 memcpy(r, r0, n * sizeof(double))
-                for j in range(n):  # r = S zn + r0 (+ the nonlinear terms below)
-                    row, xj = &self.St[j, 0], zn[j]
-                    for i in range(n):
-                        r[i] += row[i] * xj
                 if self.nonlinear:
+                    for j in range(n):  # r = S zn + r0 + the nonlinear terms
+                        row, xj = &self.St[j, 0], zn[j]
+                        for i in range(n):
+                            r[i] += row[i] * xj
                     for i in range(n):
                         anew = ca * zn[i] + ac[i]
                         x[i] = bd[i] + beta * hk * hk * anew

@@ -1,17 +1,24 @@
-"""Time integrators for M d'' + C(t) d' + K(t) d = f(t) (docs/derivation.md section 7).
+"""Time integrators for the deformation equations in prescribed motion (docs/derivation.md sections 7, 10.3, 13):
 
-A registry of methods (`METHODS`) with one contract:
+    M z + C(t) v + K(t) d + f_tb(d) + f_nsd(d) + G(d)^T lam = f(t),   Phi(d) = 0,
 
-    method(eqs, motion, t_out, d0, v0, settings) -> Solution
+z = d'', v = d' (coordinates in m or rad, per unit of the modal functions), with the torsion-bending
+force f_tb, the NSD axial force f_nsd and the nonlinear constraints Phi of a held tip (multipliers
+lam, N) where the model has them. A registry of methods (`METHODS`) with one contract:
 
-* "generalized_alpha" (default, implicit, fixed step): Chung-Hulbert generalized-alpha. The
-  system is linear: the motion of all steps is sampled at once, and a compiled loop
-  (`_alpha_kernel.march`, BLAS and LAPACK through SciPy) forms, factors and solves each step. The step
-  is chosen by step doubling until the estimated error of the observed outputs is within
-  rtol * peak + atol (or fixed by `step`); the estimate is the change of the outputs between the
-  last two step sizes.
+    method(eqs, motion, t_out, d0, v0, settings, coupling) -> Solution
+
+* "generalized_alpha" (default, implicit, fixed step; the only one with nonlinear constraints or the
+  NSD strain): Arnold-Bruls generalized-alpha, the equations at t_{n+1}. The motion of all steps is
+  sampled at once, and one compiled loop (`_prescribed_kernel.Stepper`) forms, factors and solves
+  each step: one solve per step without nonlinear terms (the factorisation shared by the steps of
+  one step size and motion state), a chord Newton iteration on (z, lam) with them, stopped at
+  max |change of z| <= PRESCRIBED_TOL max |z|. The step is chosen by step doubling until the
+  estimated error of the observed outputs is within rtol * peak + atol (or fixed by `step`); the
+  estimate is the change of the outputs between the last two step sizes.
 * "Radau", "BDF", "LSODA" (implicit) and "RK45", "DOP853" (explicit): SciPy's solve_ivp on the
-  first-order form, with the analytic Jacobian for the implicit ones.
+  first-order form, with the analytic Jacobian for the implicit ones (the torsion-bending coupling
+  included; not the nonlinear constraints or the NSD strain).
 
 Failure is data: `Solution.status` is 0 on success and -1 when the integration stopped early;
 the rows computed before the failure are kept and `message` says where and why.
@@ -23,7 +30,6 @@ from typing import Callable
 
 import numpy as np
 
-from ._alpha_kernel import march
 from ._prescribed_kernel import Stepper
 from .constraints import NonlinearConstraints
 from .equations import MotionEquations
@@ -104,52 +110,6 @@ def _alpha_parameters(rho_inf: float):
     return am, af, gamma, beta
 
 
-def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
-    """Indices of the distinct (step, motion state) rows and, per row, the index of its distinct row.
-
-    Consecutive steps with the same step size and motion state (constant-rate or resting stretches)
-    share their coefficients and the factorisation of their iteration matrix.
-    """
-    key = np.column_stack([h, omega, features])
-    new = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
-    return np.flatnonzero(new), (np.cumsum(new) - 1).astype(np.int_)
-
-
-NEWTON_TOL = 1e-6  # relative change of the accelerations that ends the Newton iteration (coupled runs)
-NEWTON_MAX = 25
-NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4
-
-
-def _alpha_run(eqs: MotionEquations, motion: PrescribedMotion, grid: np.ndarray, d0, v0, rho_inf: float,
-               coupling: TorsionBending | None = None):
-    """Generalized-alpha on the given grid; returns (d, v, steps_done, message).
-
-    The motion at t_n + (1 - alpha_f) h of every step is sampled at once; the compiled loop
-    `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps, with a
-    Newton iteration per step when the torsion-bending coupling is on.
-    """
-    n = eqs.size
-    am, af, gamma, beta = _alpha_parameters(rho_inf)
-    h = np.diff(grid)
-    omega, features = motion.features(np.r_[grid[0], grid[:-1] + (1.0 - af) * h])
-    C0, K0, f0 = eqs.coefficients(omega[:1], features[:1])
-    f3 = 0.0 if coupling is None else coupling.force(d0)
-    out = np.empty((len(grid), 3 * n))
-    out[0] = np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
-    first, group = _distinct(h, omega[1:], features[1:])
-    arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[1 + first], features[1 + first])
-    terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
-    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out,
-                 *map(np.ascontiguousarray, terms), NEWTON_TOL, NEWTON_MAX)
-    if done < 0:
-        done = -done
-        return (out[:done, :n], out[:done, n : 2 * n], done - 1,
-                f"Newton iteration did not converge in the step from t = {grid[done - 1]:.6g} s")
-    if done < len(h):
-        return out[:done, :n], out[:done, n : 2 * n], done - 1, f"non-finite state after t = {grid[done - 1]:.6g} s"
-    return out[:, :n], out[:, n : 2 * n], len(h), ""
-
-
 PRESCRIBED_TOL = 1e-10  # the chord iteration's stopping rule: max |change of z| <= tol max |z| (Stepper)
 PRESCRIBED_MAX = 30
 
@@ -163,7 +123,8 @@ def prescribed_stepper(eqs: MotionEquations, rho_inf: float, constraint: Nonline
     n = eqs.size
     c, P = (np.zeros((0, n)), np.zeros((0, n, n))) if constraint is None else (constraint.c, constraint.P)
     nsd = (np.zeros((0, n)),) * 3 + (np.zeros(0),) if strain is None else (strain.A1, strain.D2, strain.D3, strain.wEA)
-    tb = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
+    tb = ((np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4 if coupling is None
+          else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac))
     return Stepper(eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, c, P, *nsd, *tb,
                    *_alpha_parameters(rho_inf), baumgarte, PRESCRIBED_TOL, PRESCRIBED_MAX)
 
@@ -176,6 +137,7 @@ def _prescribed_run(stepper: Stepper, motion: PrescribedMotion, grid: np.ndarray
     breakpoint); at a breakpoint inside the grid the run restarts from the right-limit equations.
     """
     n, m = stepper.n, stepper.m
+    stepper.reset()
     jumps = np.isin(grid, motion.breakpoints)
     omega, feat = motion.features(np.where(jumps, np.nextafter(grid, -np.inf), grid)[1:])
     nodes = np.flatnonzero(jumps[1:-1]) + 1
@@ -264,17 +226,17 @@ def step_doubling(run: Callable, t_out: np.ndarray, breakpoints, settings: Setti
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
                       coupling: TorsionBending | None = None, constraint: NonlinearConstraints | None = None,
                       strain: NonlinearStrain | None = None, baumgarte: tuple[float, float] | None = None) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); output by cubic Hermite interpolation.
+    """Arnold-Bruls generalized-alpha (the compiled `_prescribed_kernel.Stepper`) with step doubling or
+    a fixed step; output by cubic Hermite interpolation.
 
-    With a nonlinear constraint or the NSD strain: the compiled Arnold-Bruls loop (`prescribed_stepper`).
+    eqs: the deformation equations; d0, v0 (n,): the state at t = 0 (m, m/s per coordinate); the
+    terms (torsion-bending coupling, nonlinear constraints, NSD strain; baumgarte: (alpha, beta) in 1/s
+    for Baumgarte's constraint row, else the index-3 row) in the same coordinates, None when absent.
     """
-    if constraint is not None or strain is not None:
-        def run(grid):
-            return _prescribed_run(prescribed_stepper(eqs, settings.rho_inf, constraint, strain, coupling, baumgarte),
-                                   motion, grid, d0, v0)
-    else:
-        def run(grid):
-            return _alpha_run(eqs, motion, grid, d0, v0, settings.rho_inf, coupling) + (None,)
+    stepper = prescribed_stepper(eqs, settings.rho_inf, constraint, strain, coupling, baumgarte)
+
+    def run(grid):
+        return _prescribed_run(stepper, motion, grid, d0, v0)
 
     return step_doubling(run, t_out, motion.breakpoints, settings)
 
