@@ -3,7 +3,8 @@
 Term by term on random states: the NSD strain force, the torsion-bending force and the nonlinear
 constraint against their Python forms (round-off), the compiled tangents against finite differences
 of the compiled forces. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
-Newton, Python) on the same grid, with a breakpoint of the motion inside the run.
+Newton, Python) on the same grid, with a breakpoint of the motion inside the run, for every kind of
+term and without nonlinear terms; a run marched in two chunks equals one call.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import numpy as np
 import pytest
 
 from flexbeam import newton_alpha
-from flexbeam.integrators import _prescribed_run, prescribed_stepper, step_grid
+from flexbeam.integrators import _prescribed_run, initial_state, prescribed_stepper, step_grid, step_motion
 from flexbeam.scenario import load, parse
 from flexbeam.simulation import prescribed_terms
 
@@ -111,20 +112,57 @@ def compare_runs(sc, eqs, constraint, strain, coupling, baumgarte=None, step=1.2
     return rel(d, d_py), rel(v, v_py), rel(lam, lam_py)
 
 
-@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "torsion_bending_held_tip"])
+@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "torsion_bending_held_tip", "torsion_bending", "linear"])
 def test_compiled_run_agrees_with_the_python_reference(case):
     """Strip (8 lateral modes) held at both ends with a 0.05 s ramp, run 0.08 s (the ramp's end inside):
     index-3 and Baumgarte rows, NSD; the channel held at its tip with the torsion-bending coupling
-    (a 5 s ramp, run 6 s). The reference's full Newton converges quadratically, far below the
+    (a 5 s ramp, run 6 s), and with its tip free (the coupling alone, its 15 s ramp: a 5 s one twists
+    the free channel beyond 1 rad, out of the model's range); the spin-up without nonlinear
+    terms (a 2 s ramp, run 3 s). The reference's full Newton converges quadratically, far below the
     compiled chord iteration's tolerance (1e-10 of max |z|); measured differences 1e-10 (index 3),
-    1.1e-8 (Baumgarte), 1.7e-9 (NSD), 9e-9 (the channel) of peak."""
-    if case == "torsion_bending_held_tip":
-        sc, eqs, constraint, strain, coupling = terms("channel3d", tip="clamped", ramp_time=5.0)
-        assert constraint is not None and coupling is not None
-        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2, t_end=6.0)
+    1.1e-8 (Baumgarte), 1.7e-9 (NSD), 9e-9 (the held channel), 3e-10 (the free channel), 5e-15 (the
+    spin-up: one solve per step in both) of peak."""
+    if case.startswith("torsion_bending"):
+        held = case.endswith("tip")
+        sc, eqs, constraint, strain, coupling = terms("channel3d", tip="clamped" if held else "free",
+                                                      ramp_time=5.0 if held else None)
+        assert (constraint is not None) == held and coupling is not None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2 if held else 2e-2, t_end=6.0 if held else 16.0)
+    elif case == "linear":  # one solve per step
+        sc, eqs, constraint, strain, coupling = terms("spinup", ramp_time=2.0)
+        assert constraint is strain is coupling is None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2, t_end=3.0)
     else:
         sc, eqs, constraint, strain, coupling = terms("strip", modes={"lateral": 8}, ramp_time=0.05,
                                                       formulation="nsd" if case == "nsd" else "aigc")
         baumgarte = (50.0, 50.0) if case == "baumgarte" else None
         diff = compare_runs(sc, eqs, constraint, strain, coupling, baumgarte)
     assert max(diff) < 3e-8, diff
+
+
+@pytest.mark.parametrize("case", ["strip", "spinup"])
+def test_a_run_in_chunks_equals_one_call(case):
+    """The state (d, v, a, z, lam) left by `march` continues the run: two chunks, the second starting at
+    the breakpoint (a restart) on the strip and before it on the spin-up, equal one call."""
+    sc, eqs, constraint, strain, coupling = (terms("strip", modes={"lateral": 8}, ramp_time=0.05) if case == "strip"
+                                             else terms("spinup", ramp_time=2.0))
+    motion = sc.model.motion
+    grid = step_grid(0.08, 1.25e-4, motion.breakpoints) if case == "strip" else step_grid(3.0, 1e-2, motion.breakpoints)
+    split = int(np.flatnonzero(np.isin(grid, motion.breakpoints))[0]) - (0 if case == "strip" else 7)
+    n, m, zero = eqs.size, 0 if constraint is None else 1, np.zeros(eqs.size)
+    args = step_motion(motion, grid)
+    runs = []
+    for chunks in ([slice(0, len(grid) - 1)], [slice(0, split), slice(split, len(grid) - 1)]):
+        stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling)
+        state = initial_state(stepper, motion, 0.0, zero, zero)
+        d = [state[:n].copy()]
+        for part in chunks:
+            k = part.stop - part.start
+            out = np.empty((k + 1, n)), np.empty((k + 1, n)), np.empty((k + 1, m))
+            chunk = {key: (value[part] if key not in ("omega_r", "feat_r") else value) for key, value in args.items()}
+            assert stepper.march(**chunk, state=state, d_out=out[0], v_out=out[1], lam_out=out[2]) == (k, 0)
+            d.append(out[0][1:])  # keep only the outputs
+        runs.append((np.concatenate([d[0][None]] + d[1:]), state))
+    (one, end1), (two, end2) = runs
+    assert np.abs(two - one).max() <= 1e-14 * np.abs(one).max()
+    assert np.abs(end2 - end1).max() <= 1e-14 * np.abs(end1).max()

@@ -380,8 +380,9 @@ cdef class Stepper:
         restart (N,): -1, or for a step from a node where a law jumps, the row of omega_r, feat_r
         (the right limits there) from which z and lam are recomputed before the step (a = z).
         d_out, v_out (N + 1, n), lam_out (N + 1, m): the nodes, row 0 the first (lam: its right limit
-        at a restart). On return
-        `state` holds the last node reached. Returns (steps done, code): code 0 all done, 1 a
+        at a restart). On return `state` holds the last node reached, so that a run can be marched
+        in chunks of steps (flexbeam.integrators.step_motion sliced), keeping only the outputs: with
+        the same Stepper (its cached S and factorisation go on), the chunks equal one call. Returns (steps done, code): code 0 all done, 1 a
         non-finite state in the next step, 2 the iteration did not converge in it.
         """
         cdef int n = self.n, m = self.m, N = self.N, i, j, l, it, k, steps = h.shape[0]

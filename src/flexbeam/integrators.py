@@ -129,27 +129,39 @@ def prescribed_stepper(eqs: MotionEquations, rho_inf: float, constraint: Nonline
                    *_alpha_parameters(rho_inf), baumgarte, PRESCRIBED_TOL, PRESCRIBED_MAX)
 
 
-def _prescribed_run(stepper: Stepper, motion: PrescribedMotion, grid: np.ndarray, d0, v0):
-    """Fixed-grid run of the compiled loop from rest state (d0, v0) at grid[0]; returns (d, v, steps done,
-    message, multipliers at the nodes).
-
-    The motion at every step's end t_{n+1} is sampled at once (left limits where a law has a
-    breakpoint); at a breakpoint inside the grid the run restarts from the right-limit equations.
-    """
-    n, m = stepper.n, stepper.m
-    stepper.reset()
+def step_motion(motion: PrescribedMotion, grid: np.ndarray) -> dict:
+    """The motion arguments of `Stepper.march` for the steps of the grid (s): h (N,); omega (N, 3),
+    feat (N, nf) at every step's end t_{n+1}, sampled at once (left limits where a law has a
+    breakpoint); restart (N,): the row of omega_r, feat_r (the right limits) for a step from an
+    interior breakpoint, -1 elsewhere. Slices of h, omega, feat and restart march parts of the grid."""
     jumps = np.isin(grid, motion.breakpoints)
     omega, feat = motion.features(np.where(jumps, np.nextafter(grid, -np.inf), grid)[1:])
     nodes = np.flatnonzero(jumps[1:-1]) + 1
     restart = np.full(len(grid) - 1, -1, dtype=np.int_)
     restart[nodes] = np.arange(len(nodes))
     omega_r, feat_r = motion.features(grid[nodes]) if len(nodes) else (np.zeros((0, 3)), np.zeros((0, feat.shape[1])))
-    omega0, feat0 = motion.features(grid[:1])
-    z0, lam0 = stepper.accelerations(omega0[0], feat0[0], np.ascontiguousarray(d0, float), np.ascontiguousarray(v0, float))
-    state = np.concatenate([d0, v0, z0, z0, lam0])
+    c = np.ascontiguousarray
+    return dict(h=np.diff(grid), omega=c(omega), feat=c(feat), restart=restart, omega_r=c(omega_r), feat_r=c(feat_r))
+
+
+def initial_state(stepper: Stepper, motion: PrescribedMotion, t0: float, d0, v0) -> np.ndarray:
+    """The state (d, v, a, z, lam) of `Stepper.march` at t0 (s) from d0, v0: z and lam from the
+    equations at t0 (right limits), a = z."""
+    d0, v0 = np.ascontiguousarray(d0, float), np.ascontiguousarray(v0, float)
+    omega0, feat0 = motion.features(np.array([t0]))
+    z0, lam0 = stepper.accelerations(omega0[0], np.ascontiguousarray(feat0[0]), d0, v0)
+    return np.concatenate([d0, v0, z0, z0, lam0])
+
+
+def _prescribed_run(stepper: Stepper, motion: PrescribedMotion, grid: np.ndarray, d0, v0):
+    """Fixed-grid run of the compiled loop from the state (d0, v0) at grid[0]; returns (d, v, steps done,
+    message, multipliers at the nodes). At a breakpoint inside the grid the run restarts from the
+    right-limit equations."""
+    n, m = stepper.n, stepper.m
+    stepper.reset()
+    state = initial_state(stepper, motion, grid[0], d0, v0)
     d, v, lam = np.empty((len(grid), n)), np.empty((len(grid), n)), np.empty((len(grid), m))
-    done, code = stepper.march(np.diff(grid), *map(np.ascontiguousarray, (omega, feat)), restart,
-                               *map(np.ascontiguousarray, (omega_r, feat_r)), state, d, v, lam)
+    done, code = stepper.march(**step_motion(motion, grid), state=state, d_out=d, v_out=v, lam_out=lam)
     if code:
         why = "non-finite state after" if code == 1 else "Newton iteration did not converge in the step from"
         return d[: done + 1], v[: done + 1], done, f"{why} t = {grid[done]:.6g} s", lam[: done + 1]
