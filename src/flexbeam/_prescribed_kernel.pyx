@@ -18,8 +18,8 @@ d_{n+1} = bd + beta h^2 a_{n+1}, v_{n+1} = bv + gamma h a_{n+1}. The residual is
     r = S z_{n+1} + C (bv + gamma h ac) + K (bd + beta h^2 ac) - f + f_tb + f_nsd + G^T lam,
     S = M + gamma' h C + beta' h^2 K   (gamma' = ca gamma, beta' = ca beta),
 
-S formed once per distinct (step, motion state). Without nonlinear terms the step is one solve
-with S, LU-factored once per distinct (step, motion state). With them, a chord (modified Newton)
+S formed once per distinct (step, motion state). Without nonlinear terms the step is one solve,
+z_{n+1} = -S^-1 r(0), with S LU-factored once per distinct (step, motion state). With them, a chord (modified Newton)
 iteration on (z_{n+1}, lam) from (z_n, lam_n), with the matrix
 
     [ S + beta' h^2 (K_tb + K_nsd - lam . P)   G^T ]
@@ -31,7 +31,9 @@ less than a factor 10. It stops when max |change of z| <= tol max |z|, or when t
 the observed contraction rate rho = change / last change < 1/2, rho / (1 - rho) times the change,
 is within that. A step whose end falls on a breakpoint of a law uses the left limit there; when
 `march` is told to restart at a node, z and lam are first recomputed from the right-limit equations
-(with Phi'' = 0) and a = z. Dense LU from _dense.pxd (no SciPy). Matrices are row-major.
+(with Phi'' = 0) and a = z. Dense LU from _dense.pxd (no SciPy). The matrices are stored by
+columns (their transposes row-major), so that the inner loops run along contiguous rows: the step
+matrix is factored by lu_factor and solved by lu_solve_transposed.
 """
 from libc.math cimport isfinite, fabs
 from libc.string cimport memcpy, memset
@@ -78,7 +80,6 @@ cdef class Stepper:
         arr = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
         tr = lambda a: arr(np.swapaxes(a, -1, -2))  # noqa: E731  (stored by columns: the loops run along rows)
         self.Mt, self.D0t, self.Cst, self.K0t, self.Kst, self.Fs = tr(M), tr(D0), tr(Cs), tr(K0), tr(Ks), arr(Fs)
-        self.damped = bool(np.any(D0))
         self.c, self.P = arr(c), arr(P)
         self.A1, self.D2, self.D3, self.wEA = arr(A1), arr(D2), arr(D3), arr(wEA)
         self.W, self.Q4, self.At, self.Ab, self.Ac = arr(W), arr(Q4), arr(At), arr(Ab), arr(Ac)
