@@ -2,7 +2,7 @@
 
 Term by term on random states: the NSD strain force, the torsion-bending force and the nonlinear
 constraint against their Python forms (round-off), the compiled tangents against finite differences
-of the compiled forces. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
+of the compiled forces, and the whole step matrix against finite differences of the step residual. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
 Newton, Python) on the same grid, with a breakpoint of the motion inside the run, for every kind of
 term and without nonlinear terms; a run marched in two chunks equals one call.
 """
@@ -166,3 +166,29 @@ def test_a_run_in_chunks_equals_one_call(case):
     (one, end1), (two, end2) = runs
     assert np.abs(two - one).max() <= 1e-14 * np.abs(one).max()
     assert np.abs(end2 - end1).max() <= 1e-14 * np.abs(end1).max()
+
+
+@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "channel", "channel_held_tip", "linear"])
+def test_step_matrix_is_the_derivative_of_the_residual(case):
+    """The iteration's matrix, formed at an iterate, against central differences of the compiled step
+    residual (eq. 7.3 and the constraint row) with respect to (z_{n+1}, lam) on a random state: every
+    tangent (K_tb, K_nsd, -lam P), G^T and the constraint row (Baumgarte's with its P terms)."""
+    name, keys = {"index3": ("strip", {}), "baumgarte": ("strip", {}), "nsd": ("strip", {"formulation": "nsd"}),
+                  "channel": ("channel3d", {}), "channel_held_tip": ("channel3d", {"tip": "clamped"}),
+                  "linear": ("spinup", {})}[case]
+    sc, eqs, constraint, strain, coupling = terms(name, modes={"lateral": 8} if name == "strip" else None, **keys)
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling, (50.0, 50.0) if case == "baumgarte" else None)
+    n, m = stepper.n, stepper.m
+    rng = np.random.default_rng(6)
+    h = sc.settings.step or 1e-2
+    scale = 1e-3 if name == "strip" else 1e-1
+    state = np.concatenate([scale * rng.normal(size=n), scale / h * rng.normal(size=3 * n) * np.repeat([1.0, 1 / h, 1 / h], n),
+                            rng.normal(size=m)])
+    omega, feat = sc.model.motion.features(np.array([0.3]))
+    y0 = np.concatenate([scale / h**2 * rng.normal(size=n), 10 * rng.normal(size=m)])
+    residual = lambda y: stepper.residual_and_matrix(h, omega[0], np.ascontiguousarray(feat[0]), state, y[:n], y[n:])  # noqa: E731
+    r, J = residual(y0)
+    step = 1e-6 * np.abs(y0)
+    J_fd = np.stack([(residual(y0 + s * e)[0] - residual(y0 - s * e)[0]) / (2 * s) for s, e in zip(step, np.eye(n + m))],
+                    axis=1)
+    assert np.all(np.abs(J - J_fd) <= 1e-6 * np.abs(J).max(axis=1, keepdims=True)), np.abs(J - J_fd).max()

@@ -71,7 +71,7 @@ cdef class Stepper:
     cdef int N, nf, nx
     cdef double[:, ::1] Ct, Kt, St, T, H, Xtt, Xll, Xtb, Xtc, Xbc, G3, Gm
     cdef double[::1] f, J, A2, key, phi, px, x, xd, r, work, s2, s3, eps, tb_t, tb_b, tb_c, tb_mt, tb_d, tb_gt, tb_gl
-    cdef double[::1] tb_ft, tb_fb, tb_fc, fnl
+    cdef double[::1] tb_ft, tb_fb, tb_fc, fnl, bd, bv, ac, r0
     cdef int[::1] piv, piv2
     cdef double S_h
 
@@ -95,6 +95,7 @@ cdef class Stepper:
         self.H, self.Gm = np.zeros((nx, n)), np.zeros((m, n))
         self.f, self.x, self.xd, self.fnl, self.px = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         self.r, self.work = np.zeros(n + m), np.zeros(n + m)
+        self.bd, self.bv, self.ac, self.r0 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         self.J, self.A2 = np.zeros((n + m) ** 2), np.zeros((n + m) ** 2)
         self.piv, self.piv2 = np.zeros(n + m, dtype=np.intc), np.zeros(n + m, dtype=np.intc)
         self.key, self.phi = np.zeros(3 + self.nf), np.zeros(m)
@@ -321,10 +322,11 @@ cdef class Stepper:
         """Forget the cached coefficients, S and the factorisation: the next `march` starts a new run."""
         self.have_coef, self.have_S, self.refactor = False, False, True
 
-    cdef int _factor(self, double h, const double* x, const double* xd, const double* zn, const double* ln) noexcept nogil:
+    cdef int _factor(self, double h, const double* x, const double* xd, const double* zn, const double* ln,
+                     bint factor=True) noexcept nogil:
         """Form the step matrix at the iterate (x, xd, zn, ln) by columns (J^T row-major, for
-        lu_solve_transposed) and LU-factor it; the elastic terms at x must have been evaluated
-        (`_elastic`). Returns lu_factor's code."""
+        lu_solve_transposed) and LU-factor it (unless not factor); the elastic terms at x must have been
+        evaluated (`_residual`). Returns lu_factor's code."""
         cdef int i, j, l, n = self.n, N = self.N
         cdef double ca = (1.0 - self.af) / (1.0 - self.am)
         cdef double bh = self.beta * h * h * ca, gh = self.gamma * h * ca, ab = self.alpha_b, bb = self.beta_b
@@ -355,6 +357,8 @@ cdef class Stepper:
                     J[i * N + n + l] = self.Gm[l, i]
             for j in range(self.m):
                 J[(n + j) * N + n + l] = 0.0
+        if not factor:
+            return 0
         self.factorizations += 1
         return lu_factor(J, N, &self.piv[0])
 
@@ -372,6 +376,88 @@ cdef class Stepper:
         self.S_h = h
         self.have_S = True
 
+    cdef void _predict(self, double h, const double* d, const double* v, const double* a, const double* z) noexcept nogil:
+        """bd, bv, ac of the step h (s) from (d, v, a, z) at t_n, and r0 = C (bv + gamma h ac) + K (bd + beta h^2 ac) - f:
+        the part of the residual (eq. 7.3) that does not depend on the iterate (x, xd as work)."""
+        cdef int i, j, n = self.n
+        cdef double am = self.am, beta = self.beta, gamma = self.gamma, xj, yj
+        cdef double* x = &self.x[0]
+        cdef double* xd = &self.xd[0]
+        cdef double* r0 = &self.r0[0]
+        cdef const double* row
+        for i in range(n):
+            self.bd[i] = d[i] + h * v[i] + h * h * (0.5 - beta) * a[i]
+            self.bv[i] = v[i] + h * (1.0 - gamma) * a[i]
+            self.ac[i] = (self.af * z[i] - am * a[i]) / (1.0 - am)
+            x[i] = self.bd[i] + beta * h * h * self.ac[i]  # d_{n+1} and v_{n+1} at z_{n+1} = 0
+            xd[i] = self.bv[i] + gamma * h * self.ac[i]
+            r0[i] = -self.f[i]
+        for j in range(n):
+            row, xj, yj = &self.Kt[j, 0], x[j], xd[j]
+            for i in range(n):
+                r0[i] += row[i] * xj
+            if self.damped:
+                row = &self.Ct[j, 0]
+                for i in range(n):
+                    r0[i] += row[i] * yj
+
+    cdef void _residual(self, double h, const double* zn, const double* ln, double* r) noexcept nogil:
+        """r (n + m) = the residual of eq. 7.3 and the constraint rows at the iterate (zn, ln) of the
+        step h (s) that `_predict` prepared; leaves x = d_{n+1}, xd = v_{n+1} of the iterate and the
+        terms' state at x (for `_factor`)."""
+        cdef int i, j, l, n = self.n
+        cdef double ca = (1.0 - self.af) / (1.0 - self.am), bh = self.beta * h * h * ca, ab = self.alpha_b, bb = self.beta_b
+        cdef double anew, w, xj
+        cdef double* x = &self.x[0]
+        cdef double* xd = &self.xd[0]
+        cdef double* px = &self.px[0]
+        cdef const double* row
+        memcpy(r, &self.r0[0], n * sizeof(double))
+        if not self.nonlinear:
+            return
+        for j in range(n):  # r = S zn + r0 + the nonlinear terms
+            row, xj = &self.St[j, 0], zn[j]
+            for i in range(n):
+                r[i] += row[i] * xj
+        for i in range(n):
+            anew = ca * zn[i] + self.ac[i]
+            x[i] = self.bd[i] + self.beta * h * h * anew
+            xd[i] = self.bv[i] + self.gamma * h * anew
+        self._elastic(x, r)
+        if self.m:
+            self._gradient(x, &self.phi[0])
+        for l in range(self.m):
+            for i in range(n):
+                r[i] += self.Gm[l, i] * ln[l]
+            if self.baumgarte:  # G z - xd^T P xd + 2 alpha G xd + beta^2 Phi
+                self._product(l, xd, px)
+                w = 0.0
+                for i in range(n):
+                    w += self.Gm[l, i] * (zn[i] + 2.0 * ab * xd[i]) - xd[i] * px[i]
+                r[n + l] = w + bb * bb * self.phi[l]
+            else:  # index 3: Phi(d_{n+1}) = 0, scaled by 1 / (beta' h^2)
+                r[n + l] = self.phi[l] / bh
+
+    def residual_and_matrix(self, double h, const double[::1] omega, const double[::1] feat, const double[::1] state,
+                            const double[::1] zn, const double[::1] ln):
+        """(r (n + m,), J (n + m, n + m)): the residual of the step h (s) from state (d, v, a, z, lam) with the
+        motion (omega, feat) at its end, at the iterate (zn, ln), and the iteration's matrix formed
+        there (d r / d (zn, ln), exact when formed at the iterate). For the tests."""
+        cdef int n = self.n
+        r = np.zeros(self.N)
+        cdef double[::1] rv = r
+        self._coefficients(&omega[0], &feat[0])
+        self._form_S(h)
+        self._predict(h, &state[0], &state[n], &state[2 * n], &state[3 * n])
+        self._residual(h, &zn[0], &ln[0] if self.m else NULL, &rv[0])
+        if not self.nonlinear:  # r(zn) = S zn + r0 (the linear step solves S z = -r0)
+            for j in range(n):
+                for i in range(n):
+                    rv[i] += self.St[j, i] * zn[j]
+        self._factor(h, &self.x[0], &self.xd[0], &zn[0], &ln[0] if self.m else NULL, False)
+        self.reset()
+        return r, np.array(self.J).reshape(self.N, self.N).T
+
     def march(self, const double[::1] h, const double[:, ::1] omega, const double[:, ::1] feat,
               const long[::1] restart, const double[:, ::1] omega_r, const double[:, ::1] feat_r,
               double[::1] state, double[:, ::1] d_out, double[:, ::1] v_out, double[:, ::1] lam_out):
@@ -383,33 +469,21 @@ cdef class Stepper:
         d_out, v_out (N + 1, n), lam_out (N + 1, m): the nodes, row 0 the first (lam: its right limit
         at a restart). On return `state` holds the last node reached, so that a run can be marched
         in chunks of steps (flexbeam.integrators.step_motion sliced), keeping only the outputs: with
-        the same Stepper (its cached S and factorisation go on), the chunks equal one call. Returns (steps done, code): code 0 all done, 1 a
-        non-finite state in the next step, 2 the iteration did not converge in it.
+        the same Stepper (its cached S and factorisation go on), the chunks equal one call.
+        Returns (steps done, code): code 0 all done, 1 a non-finite state in the next step, 2 the
+        iteration did not converge in it.
         """
-        cdef int n = self.n, m = self.m, N = self.N, i, j, l, it, k, steps = h.shape[0]
+        cdef int n = self.n, m = self.m, N = self.N, i, l, it, k, steps = h.shape[0]
         cdef double* d = &state[0]
         cdef double* v = d + n
         cdef double* a = d + 2 * n
         cdef double* z = d + 3 * n
         cdef double* lam = d + 4 * n
-        cdef double* x = &self.x[0]
-        cdef double* xd = &self.xd[0]
         cdef double* r = &self.r[0]
-        cdef double* px = &self.px[0]
-        cdef double* phi = &self.phi[0] if m else NULL
-        cdef const double* row
-        cdef const double* row2
-        cdef double am = self.am, af = self.af, gamma = self.gamma, beta = self.beta
-        cdef double ca = (1.0 - af) / (1.0 - am), hk, bh, w, xj, yj, change, size, last, anew
-        cdef double ab = self.alpha_b, bb = self.beta_b
-        cdef double[::1] znv = np.zeros(n), lnv = np.zeros(max(m, 1)), bdv = np.zeros(n), bvv = np.zeros(n)
-        cdef double[::1] acv = np.zeros(n), r0v = np.zeros(n)
+        cdef double ca = (1.0 - self.af) / (1.0 - self.am), hk, w, change, size, last, anew
+        cdef double[::1] znv = np.zeros(n), lnv = np.zeros(max(m, 1))
         cdef double* zn = &znv[0]
         cdef double* ln = &lnv[0]
-        cdef double* bd = &bdv[0]
-        cdef double* bv = &bvv[0]
-        cdef double* ac = &acv[0]
-        cdef double* r0 = &r0v[0]
         cdef bint converged
         memcpy(&d_out[0, 0], d, n * sizeof(double))
         memcpy(&v_out[0, 0], v, n * sizeof(double))
@@ -417,7 +491,6 @@ cdef class Stepper:
             lam_out[0, l] = lam[l]
         for k in range(steps):
             hk = h[k]
-            bh = beta * hk * hk * ca
             if restart[k] >= 0:  # a law jumps at this node: the accelerations of the right-limit equations
                 self._coefficients(&omega_r[restart[k], 0], &feat_r[restart[k], 0])
                 if self._accelerations(d, v, z, lam):
@@ -430,52 +503,16 @@ cdef class Stepper:
                 self._form_S(hk)
                 if not self.nonlinear:
                     self.refactor = True
+            self._predict(hk, d, v, a, z)
             for i in range(n):
-                bd[i] = d[i] + hk * v[i] + hk * hk * (0.5 - beta) * a[i]
-                bv[i] = v[i] + hk * (1.0 - gamma) * a[i]
-                ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
-                x[i] = bd[i] + beta * hk * hk * ac[i]  # d_{n+1} and v_{n+1} at z_{n+1} = 0
-                xd[i] = bv[i] + gamma * hk * ac[i]
                 zn[i] = z[i] if self.nonlinear else 0.0  # linear: one solve for z_{n+1} = -S^-1 r0
-                r0[i] = -self.f[i]
-            for j in range(n):  # r0 = C xd + K x - f: the part of the residual not proportional to z_{n+1}
-                row, xj, yj = &self.Kt[j, 0], x[j], xd[j]
-                for i in range(n):
-                    r0[i] += row[i] * xj
-                if self.damped:
-                    row2 = &self.Ct[j, 0]
-                    for i in range(n):
-                        r0[i] += row2[i] * yj
             for l in range(m):
                 ln[l] = lam[l]
             last, converged = -1.0, False
             for it in range(self.max_iterations):
-                memcpy(r, r0, n * sizeof(double))
-                if self.nonlinear:
-                    for j in range(n):  # r = S zn + r0 + the nonlinear terms
-                        row, xj = &self.St[j, 0], zn[j]
-                        for i in range(n):
-                            r[i] += row[i] * xj
-                    for i in range(n):
-                        anew = ca * zn[i] + ac[i]
-                        x[i] = bd[i] + beta * hk * hk * anew
-                        xd[i] = bv[i] + gamma * hk * anew
-                    self._elastic(x, r)
-                    if m:
-                        self._gradient(x, phi)
-                        for l in range(m):
-                            for i in range(n):
-                                r[i] += self.Gm[l, i] * ln[l]
-                            if self.baumgarte:  # G z - xd^T P xd + 2 alpha G xd + beta^2 Phi
-                                self._product(l, xd, px)
-                                w = 0.0
-                                for i in range(n):
-                                    w += self.Gm[l, i] * (zn[i] + 2.0 * ab * xd[i]) - xd[i] * px[i]
-                                r[n + l] = w + bb * bb * phi[l]
-                            else:  # index 3: Phi(d_{n+1}) = 0, scaled by 1 / (beta' h^2)
-                                r[n + l] = phi[l] / bh
+                self._residual(hk, zn, ln, r)
                 if self.refactor:
-                    if self._factor(hk, x, xd, zn, ln):
+                    if self._factor(hk, &self.x[0], &self.xd[0], zn, ln):
                         return k, 1
                     self.refactor = False
                 lu_solve_transposed(&self.J[0], N, &self.piv[0], r)
@@ -507,14 +544,14 @@ cdef class Stepper:
                 self.refactor = True
                 return k, 2
             for i in range(n):
-                anew = ca * zn[i] + ac[i]
-                w = bd[i] + beta * hk * hk * anew
+                anew = ca * zn[i] + self.ac[i]
+                w = self.bd[i] + self.beta * hk * hk * anew
                 if not (isfinite(anew) and isfinite(w)):
                     return k, 1
                 d_out[k + 1, i] = w
-                v_out[k + 1, i] = bv[i] + gamma * hk * anew
+                v_out[k + 1, i] = self.bv[i] + self.gamma * hk * anew
             for i in range(n):
-                d[i], v[i], a[i], z[i] = d_out[k + 1, i], v_out[k + 1, i], ca * zn[i] + ac[i], zn[i]
+                d[i], v[i], a[i], z[i] = d_out[k + 1, i], v_out[k + 1, i], ca * zn[i] + self.ac[i], zn[i]
             for l in range(m):
                 lam[l] = ln[l]
                 lam_out[k + 1, l] = ln[l]
