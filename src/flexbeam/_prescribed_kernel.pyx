@@ -62,11 +62,11 @@ cdef class Stepper:
     cdef const double[:, ::1] Mt, D0t, K0t, Fs, c, A1, D2, D3, Q4, At, Ab, Ac
     cdef const double[:, :, ::1] Cst, Kst, P, W
     cdef const double[::1] wEA
-    cdef public double am, af, gamma, beta, tol
+    cdef double am, af, gamma, beta, tol
     cdef double alpha_b, beta_b
     cdef bint baumgarte, nonlinear, have_coef, have_S, refactor, damped
-    cdef public int max_iterations
-    cdef public long iterations, factorizations
+    cdef int max_iterations
+    cdef readonly long iterations, factorizations
     cdef readonly int n, m
     cdef int N, nf, nx
     cdef double[:, ::1] Ct, Kt, St, T, H, Xtt, Xll, Xtb, Xtc, Xbc, G3, Gm

@@ -149,7 +149,7 @@ def initial_state(stepper: Stepper, motion: PrescribedMotion, t0: float, d0, v0)
     equations at t0 (right limits), a = z."""
     d0, v0 = np.ascontiguousarray(d0, float), np.ascontiguousarray(v0, float)
     omega0, feat0 = motion.features(np.array([t0]))
-    z0, lam0 = stepper.accelerations(omega0[0], np.ascontiguousarray(feat0[0]), d0, v0)
+    z0, lam0 = stepper.accelerations(*map(np.ascontiguousarray, (omega0[0], feat0[0])), d0, v0)
     return np.concatenate([d0, v0, z0, z0, lam0])
 
 
