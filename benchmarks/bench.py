@@ -8,11 +8,14 @@ modes of every family (the modal convergence of the scenario's choice); with the
 coupling on, the same run without it (its cost, and what leaving it out changes); and, as a baseline
 measured in the same run, SciPy's Radau at the default tolerance (for a free base: Radau on the
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
-finite-difference Jacobian; this baseline handles bases with at most one free rotation). Last, the
-start-up: the import times of numpy and flexbeam, the SciPy and matplotlib modules a run imports
-(none is the aim), and the wall time of the whole `flexbeam run spinup` process beside a bare
-`python -c "import numpy"`, measured alternately, with their ratio; and the peak memory of long
-runs (the spin-up over 1e4 s, the satellite over 3000 s), each in a process of its own.
+finite-difference Jacobian; this baseline handles bases with at most one free rotation). For the
+strip, the compiled step loop alone at 28 and 56 lateral modes (time per step and per Newton
+iteration, factorisations) beside the Python reference loop (flexbeam.newton_alpha) on its first
+800 steps. Last, the start-up: the import times of numpy and flexbeam, the SciPy and matplotlib
+modules a run imports (none is the aim), and the wall time of the whole `flexbeam run spinup`
+process beside a bare `python -c "import numpy"`, measured alternately, with their ratio; and the
+peak memory of long runs (the spin-up over 1e4 s, the satellite over 3000 s), each in a process of
+its own.
 
     python benchmarks/bench.py [--repeats 7] [--start-up] [--no-memory]
 """
@@ -32,10 +35,12 @@ from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from flexbeam import simulate  # noqa: E402
+from flexbeam import newton_alpha, simulate  # noqa: E402
 from flexbeam.free_base import rotation_from_vector  # noqa: E402
+from flexbeam.integrators import prescribed_run, prescribed_stepper  # noqa: E402
+from flexbeam.step_control import step_grid  # noqa: E402
 from flexbeam.scenario import builtin_names, load, parse, variant  # noqa: E402
-from flexbeam.simulation import Result, free_system, output_times  # noqa: E402
+from flexbeam.simulation import Result, free_system, output_times, prescribed_terms  # noqa: E402
 
 
 def best_of(repeats, fn):
@@ -142,6 +147,31 @@ def memory():
               f"h = {step:.3g} s), {wall:.1f} s")
 
 
+def step_loop_costs(raw, label, repeats, laterals=(28, 56), short=800):
+    """The compiled step loop of a fixed-step prescribed scenario at these lateral mode counts, and the
+    Python reference loop on its first `short` steps."""
+    for lateral in laterals:
+        sc = parse(dict(raw, modes={**raw["modes"], "lateral": lateral}), label)
+        eqs, _, constraint, strain, coupling = prescribed_terms(sc.model, sc.t_end)
+        motion, zero, rho = sc.model.motion, np.zeros(eqs.size), sc.settings.rho_inf
+        baum = sc.model.baumgarte
+        grid = step_grid(sc.t_end, sc.settings.step, motion.breakpoints)
+
+        def compiled():
+            stepper = prescribed_stepper(eqs, rho, constraint, strain, coupling, baum)
+            return stepper, prescribed_run(stepper, motion, grid, zero, zero)
+
+        wall, (stepper, run) = best_of(repeats if lateral == laterals[0] else max(1, repeats // 3), compiled)
+        forces = [f for f in (strain, coupling) if f is not None]
+        py_wall, _ = best_of(1, lambda: newton_alpha._run(eqs, motion, grid[: short + 1], zero, zero, rho, constraint,
+                                                          forces, baum))
+        steps, its = run[2], stepper.iterations
+        print(f"  step loop, {lateral} lateral modes ({eqs.size} coordinates): {wall * 1e3:8.1f} ms for {steps} steps, "
+              f"{wall / steps * 1e6:.2f} us per step, {its / steps:.2f} Newton iterations per step "
+              f"({wall / its * 1e6:.2f} us each), {stepper.factorizations} factorisations; Python reference "
+              f"(newton_alpha) on the first {short} steps: {py_wall / short * 1e6:.0f} us per step")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -185,6 +215,8 @@ def main():
         print(f"  loose    {label_of(loose_settings)}: {loose_wall * 1e3:8.2f} ms, {loose.stats['steps']} steps; "
               f"vs tight: {deviation(loose, tight, sc.model)}")
         print(f"  modes {sc.understood['modes']} vs twice as many (tight runs): {deviation(tight, modes_ref, sc.model, fine_modes.model)}")
+        if nonlinear and fixed:
+            step_loop_costs(raw, label, args.repeats)
         if radau is not None:
             print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
                   f"evaluations; vs tight: {deviation(radau, tight)}")

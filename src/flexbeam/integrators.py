@@ -1,17 +1,24 @@
-"""Time integrators for M d'' + C(t) d' + K(t) d = f(t) (docs/derivation.md section 7).
+"""Time integrators for the deformation equations in prescribed motion (docs/derivation.md sections 7, 10.3, 13):
 
-A registry of methods (`METHODS`) with one contract:
+    M z + C(t) v + K(t) d + f_tb(d) + f_nsd(d) + G(d)^T lam = f(t),   Phi(d) = 0,
 
-    method(eqs, motion, t_out, d0, v0, settings) -> Solution
+z = d'', v = d' (coordinates in m or rad, per unit of the modal functions), with the torsion-bending
+force f_tb, the NSD axial force f_nsd and the nonlinear constraints Phi of a held tip (multipliers
+lam, N) where the model has them. A registry of methods (`METHODS`) with one contract:
 
-* "generalized_alpha" (default, implicit, fixed step): Chung-Hulbert generalized-alpha. The
-  system is linear: the motion of all steps is sampled at once, and a compiled loop
-  (`_alpha_kernel.march`, BLAS and LAPACK through SciPy) forms, factors and solves each step. The step
-  is chosen by step doubling until the estimated error of the observed outputs is within
-  rtol * peak + atol (or fixed by `step`); the estimate is the change of the outputs between the
-  last two step sizes.
+    method(eqs, motion, t_out, d0, v0, settings, coupling) -> Solution
+
+* "generalized_alpha" (default, implicit, fixed step; the only one with nonlinear constraints or the
+  NSD strain): Arnold-Bruls generalized-alpha, the equations at t_{n+1}. The motion of all steps is
+  sampled at once, and one compiled loop (`_prescribed_kernel.Stepper`) forms, factors and solves
+  each step: one solve per step without nonlinear terms (the factorisation shared by the steps of
+  one step size and motion state), a chord Newton iteration on (z, lam) with them, stopped at
+  max |change of z| <= PRESCRIBED_TOL max |z|. The step is chosen by step doubling until the
+  estimated error of the observed outputs is within rtol * peak + atol (or fixed by `step`); the
+  estimate is the change of the outputs between the last two step sizes.
 * "Radau", "BDF", "LSODA" (implicit) and "RK45", "DOP853" (explicit): SciPy's solve_ivp on the
-  first-order form, with the analytic Jacobian for the implicit ones.
+  first-order form, with the analytic Jacobian for the implicit ones (the torsion-bending coupling
+  included; not the nonlinear constraints or the NSD strain).
 
 Failure is data: `Solution.status` is 0 on success and -1 when the integration stopped early;
 the rows computed before the failure are kept and `message` says where and why.
@@ -20,75 +27,101 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._alpha_kernel import march
+from ._prescribed_kernel import Stepper
+from .constraints import NonlinearConstraints
 from .equations import MotionEquations
 from .motion import PrescribedMotion
+from .nonlinear_strain import NonlinearStrain
 from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
 from .torsion_bending import TorsionBending
 
 
-def _distinct(h: np.ndarray, omega: np.ndarray, features: np.ndarray):
-    """Indices of the distinct (step, motion state) rows and, per row, the index of its distinct row.
-
-    Consecutive steps with the same step size and motion state (constant-rate or resting stretches)
-    share their coefficients and the factorisation of their iteration matrix.
-    """
-    key = np.column_stack([h, omega, features])
-    new = np.r_[True, np.any(key[1:] != key[:-1], axis=1)]
-    return np.flatnonzero(new), (np.cumsum(new) - 1).astype(np.int_)
+PRESCRIBED_TOL = 1e-10  # the chord iteration's stopping rule: max |change of z| <= tol max |z| (Stepper)
+PRESCRIBED_MAX = 30
 
 
-NEWTON_TOL = 1e-6  # relative change of the accelerations that ends the Newton iteration (coupled runs)
-NEWTON_MAX = 25
-NO_COUPLING = (np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4
-
-
-def _alpha_march(eqs: MotionEquations, motion: PrescribedMotion, nodes: np.ndarray, start, rho_inf: float,
-                 coupling: TorsionBending | None = None) -> Segment:
-    """Generalized-alpha over the nodes from `start` (the row (d, v, a) at nodes[0], 3n numbers).
-
-    The motion at t_n + (1 - alpha_f) h of every step is sampled at once; the compiled loop
-    `_alpha_kernel.march` then forms each distinct step's coefficients and takes the steps, with a
-    Newton iteration per step when the torsion-bending coupling is on.
-    """
+def prescribed_stepper(eqs: MotionEquations, rho_inf: float, constraint: NonlinearConstraints | None = None,
+                       strain: NonlinearStrain | None = None, coupling: TorsionBending | None = None,
+                       baumgarte: tuple[float, float] | None = None) -> Stepper:
+    """The compiled Arnold-Bruls step loop (`_prescribed_kernel.Stepper`) of these equations and terms,
+    all in the integration coordinates; baumgarte: (alpha, beta) in 1/s for Baumgarte's constraint
+    row, None for the index-3 row."""
     n = eqs.size
-    am, af, gamma, beta = alpha_parameters(rho_inf)
-    h = np.diff(nodes)
-    omega, features = motion.features(nodes[:-1] + (1.0 - af) * h)
-    out = np.empty((len(nodes), 3 * n))
-    out[0] = start
-    first, group = _distinct(h, omega, features)
-    arrays = (eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, omega[first], features[first])
-    terms = NO_COUPLING if coupling is None else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac)
-    done = march(*map(np.ascontiguousarray, arrays), group, h, am, af, gamma, beta, out,
-                 *map(np.ascontiguousarray, terms), NEWTON_TOL, NEWTON_MAX)
-    message = ""
-    if done < 0:
-        done = -done - 1
-        message = f"Newton iteration did not converge in the step from t = {nodes[done]:.6g} s"
-    elif done < len(h):
-        done -= 1
-        message = f"non-finite state after t = {nodes[done]:.6g} s"
-    rows = out[: done + 1]
-    return Segment(rows[:, :n], rows[:, n : 2 * n], out[done].copy(), message)
+    c, P = (np.zeros((0, n)), np.zeros((0, n, n))) if constraint is None else (constraint.c, constraint.P)
+    nsd = (np.zeros((0, n)),) * 3 + (np.zeros(0),) if strain is None else (strain.A1, strain.D2, strain.D3, strain.wEA)
+    tb = ((np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4 if coupling is None
+          else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac))
+    return Stepper(eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, c, P, *nsd, *tb,
+                   *alpha_parameters(rho_inf), baumgarte, PRESCRIBED_TOL, PRESCRIBED_MAX)
 
 
-def _initial_row(eqs: MotionEquations, motion: PrescribedMotion, d0, v0, coupling: TorsionBending | None) -> np.ndarray:
-    """(d0, v0, a0): the accelerations from the equations at t = 0."""
-    C0, K0, f0 = eqs.coefficients(*motion.features(np.zeros(1)))
-    f3 = 0.0 if coupling is None else coupling.force(d0)
-    return np.concatenate([d0, v0, np.linalg.solve(eqs.mass, f0[0] - C0[0] @ v0 - K0[0] @ d0 - f3)])
+def step_motion(motion: PrescribedMotion, grid: np.ndarray) -> dict:
+    """The motion arguments of `Stepper.march` for the steps of the grid (s): h (N,); omega (N, 3),
+    feat (N, nf) at every step's end t_{n+1}, sampled at once (left limits where a law has a
+    breakpoint); restart (N,): the row of omega_r, feat_r (the right limits) for a step from an
+    interior breakpoint, -1 elsewhere. Slices of h, omega, feat and restart march parts of the grid."""
+    jumps = np.isin(grid, motion.breakpoints)
+    omega, feat = motion.features(np.where(jumps, np.nextafter(grid, -np.inf), grid)[1:])
+    nodes = np.flatnonzero(jumps[1:-1]) + 1
+    restart = np.full(len(grid) - 1, -1, dtype=np.int_)
+    restart[nodes] = np.arange(len(nodes))
+    omega_r, feat_r = motion.features(grid[nodes]) if len(nodes) else (np.zeros((0, 3)), np.zeros((0, feat.shape[1])))
+    c = np.ascontiguousarray
+    return dict(h=np.diff(grid), omega=c(omega), feat=c(feat), restart=restart, omega_r=c(omega_r), feat_r=c(feat_r))
+
+
+def initial_state(stepper: Stepper, motion: PrescribedMotion, t0: float, d0, v0) -> np.ndarray:
+    """The state (d, v, a, z, lam) of `Stepper.march` at t0 (s) from d0, v0: z and lam from the
+    equations at t0 (right limits), a = z."""
+    d0, v0 = np.ascontiguousarray(d0, float), np.ascontiguousarray(v0, float)
+    omega0, feat0 = motion.features(np.array([t0]))
+    z0, lam0 = stepper.accelerations(*map(np.ascontiguousarray, (omega0[0], feat0[0])), d0, v0)
+    return np.concatenate([d0, v0, z0, z0, lam0])
 
 
 def generalized_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
-                      coupling: TorsionBending | None = None) -> Solution:
-    """Generalized-alpha with step doubling (or a fixed step); outputs by cubic Hermite interpolation."""
-    row0 = _initial_row(eqs, motion, d0, v0, coupling)
+                      coupling: TorsionBending | None = None, constraint: NonlinearConstraints | None = None,
+                      strain: NonlinearStrain | None = None, baumgarte: tuple[float, float] | None = None) -> Solution:
+    """Arnold-Bruls generalized-alpha (the compiled `_prescribed_kernel.Stepper`) with step doubling or
+    a fixed step; output by cubic Hermite interpolation.
 
-    def march_nodes(nodes, state):
-        return _alpha_march(eqs, motion, nodes, row0 if state is None else state, settings.rho_inf, coupling)
+    eqs: the deformation equations; d0, v0 (n,): the state at t = 0 (m, m/s per coordinate); the
+    terms (torsion-bending coupling, nonlinear constraints, NSD strain; baumgarte: (alpha, beta) in 1/s
+    for Baumgarte's constraint row, else the index-3 row) in the same coordinates, None when absent.
+    """
+    stepper = prescribed_stepper(eqs, settings.rho_inf, constraint, strain, coupling, baumgarte)
 
-    return step_doubling(march_nodes, t_out, motion.breakpoints, settings)
+    def march(nodes, state):
+        return _prescribed_march(stepper, motion, nodes, state, d0, v0)
+
+    return step_doubling(march, t_out, motion.breakpoints, settings)
+
+
+def _prescribed_march(stepper: Stepper, motion: PrescribedMotion, nodes: np.ndarray, state, d0, v0) -> Segment:
+    """The compiled loop over the nodes (s) from `state` (d, v, a, z, lam) at nodes[0], or from (d0, v0) with
+    the accelerations of the equations there when state is None (a new run: the stepper's cache is reset).
+    A chunk that starts on a law's breakpoint restarts from the right-limit equations there, as a step
+    from an interior breakpoint does."""
+    n, m = stepper.n, stepper.m
+    if state is None:
+        stepper.reset()
+        state = initial_state(stepper, motion, nodes[0], d0, v0)
+    elif np.isin(nodes[0], motion.breakpoints):
+        state = initial_state(stepper, motion, nodes[0], state[:n], state[n : 2 * n])
+    state = np.array(state, float)  # the march leaves the last node's state here
+    d, v, lam = np.empty((len(nodes), n)), np.empty((len(nodes), n)), np.empty((len(nodes), m))
+    done, code = stepper.march(**step_motion(motion, nodes), state=state, d_out=d, v_out=v, lam_out=lam)
+    if code:
+        why = "non-finite state after" if code == 1 else "Newton iteration did not converge in the step from"
+        return Segment(d[: done + 1], v[: done + 1], None, f"{why} t = {nodes[done]:.6g} s", lam=lam[: done + 1])
+    return Segment(d, v, state, lam=lam)
+
+
+def prescribed_run(stepper: Stepper, motion: PrescribedMotion, grid: np.ndarray, d0, v0):
+    """The whole grid (s) in one march from (d0, v0) at grid[0]: (d, v, steps done, message, multipliers at
+    the nodes), for tests and benchmarks (a run keeps only its outputs: `generalized_alpha`)."""
+    seg = _prescribed_march(stepper, motion, grid, None, d0, v0)
+    return seg.d, seg.v, len(seg.d) - 1, seg.message, seg.lam
 
 
 def _scipy_method(name: str):

@@ -1,4 +1,5 @@
-"""Generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
+"""The readable reference of the compiled prescribed-motion loop (flexbeam._prescribed_kernel), and its test
+oracle: generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
 
 The deformation equations (linear, in eta after the linear constraints are eliminated) gain the
 NSD axial force f_nl(eta) and the multipliers lam of the nonlinear constraints Phi(eta) = 0
@@ -12,20 +13,17 @@ per step, Newton's method on (eta''_{n+1}, lam) with the exact Jacobian. At a br
 right-limit equations, as for the free base. The constraint row is
 either Phi(eta_{n+1}) = 0 itself ("elimination": the index-3 form, the constraint satisfied to the
 Newton tolerance at every step) or Baumgarte's Phi'' + 2 alpha Phi' + beta^2 Phi = 0 ("baumgarte").
-Each step is a few dense array operations; the loop over steps is Python (these cases are small).
+Each step is a few dense array operations and a full Newton iteration with the exact Jacobian
+formed and solved at every iterate; the loop over steps is Python. `simulate` runs the compiled
+loop; tests/test_prescribed_kernel.py holds the two together.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
-from .constraints import NonlinearConstraints
 from .equations import MotionEquations
-from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
+from .step_control import alpha_parameters
 from .motion import PrescribedMotion
-from .nonlinear_strain import NonlinearStrain
-from .torsion_bending import TorsionBending
 
 NEWTON_TOL = 1e-9  # relative change of eta'' that ends the iteration
 ROUNDOFF_TOL = 1e-6  # ... or below this one, once the changes stop falling (round-off of stiff axial terms)
@@ -36,9 +34,13 @@ def _coefficients(eqs: MotionEquations, motion: PrescribedMotion, t: np.ndarray)
     return eqs.coefficients(*motion.features(t))
 
 
-def _run(eqs, motion, grid, start, rho_inf, constraint, forces, baumgarte) -> Segment:
-    """Fixed-grid run from start = (d, v, a, z, lam) at grid[0], or (d, v) with the accelerations from the
-    equations there; the Segment's state is (d, v, a, z, lam) at the last node reached."""
+def _run(eqs, motion, grid, d0, v0, rho_inf, constraint, forces, baumgarte):
+    """Fixed-grid run from (d0, v0) at grid[0]; returns (d, v, steps done, message, multipliers at the nodes).
+
+    constraint: NonlinearConstraints or None; forces: the nonlinear elastic terms (NonlinearStrain,
+    TorsionBending), all in the integration coordinates; baumgarte: (alpha, beta) in 1/s, or None
+    for the index-3 row.
+    """
     am, af, gamma, beta = alpha_parameters(rho_inf)
     ca = (1.0 - af) / (1.0 - am)
     n = eqs.size
@@ -49,7 +51,7 @@ def _run(eqs, motion, grid, start, rho_inf, constraint, forces, baumgarte) -> Se
     if jumps.any():  # right limits for the restarts there
         C_r, K_r, f_r = _coefficients(eqs, motion, grid[jumps])
     d, v, lam = np.zeros((len(grid), n)), np.zeros((len(grid), n)), np.zeros((len(grid), m))
-    d[0], v[0] = start[:2]
+    d[0], v[0] = d0, v0
 
     def parts(k, x, xd):
         """The force at node k for state (x, xd), linear and nonlinear elastic, and its tangent d/dx."""
@@ -69,18 +71,13 @@ def _run(eqs, motion, grid, start, rho_inf, constraint, forces, baumgarte) -> Se
         sol = np.linalg.solve(A, np.concatenate([-force, np.einsum("i,mij,j->m", xd, constraint.P, xd)]))
         return sol[:n], sol[n:]
 
-    if len(start) == 2 or jumps[0]:  # consistent accelerations at the start, and at a law's jump
-        z, lam[0] = accelerations(parts(0, d[0], v[0])[0] if not jumps[0] else
-                                  C_r[0] @ v[0] + K_r[0] @ d[0] - f_r[0] + sum(term.force(d[0]) for term in forces),
-                                  d[0], v[0])
-        a = z.copy()
-    else:
-        a, z, lam[0] = start[2], start[3], start[4]
+    z, lam[0] = accelerations(parts(0, d0, v0)[0], d0, v0)
+    a = z.copy()
     alpha_b, beta_b = baumgarte if baumgarte else (0.0, 0.0)
     restart = {int(k): j for j, k in enumerate(np.flatnonzero(jumps))}
     for k in range(len(grid) - 1):
         h = grid[k + 1] - grid[k]
-        if k in restart and k > 0:  # a law jumps at this node: accelerations from the right-limit equations
+        if k in restart:  # a load or motion law jumps here: accelerations from the right-limit equations
             j = restart[k]
             force = C_r[j] @ v[k] + K_r[j] @ d[k] - f_r[j] + sum(term.force(d[k]) for term in forces)
             z, lam[k] = accelerations(force, d[k], v[k])
@@ -115,26 +112,14 @@ def _run(eqs, motion, grid, start, rho_inf, constraint, forces, baumgarte) -> Se
             step = np.linalg.solve(J, -r)
             zn, ln = zn + step[:n], ln + step[n:]
             if not np.all(np.isfinite(step)):
-                return Segment(d[: k + 1], v[: k + 1], None, f"non-finite state after t = {grid[k]:.6g} s")
+                return d[: k + 1], v[: k + 1], k, f"non-finite state after t = {grid[k]:.6g} s", lam[: k + 1]
             change = np.abs(step[:n]).max() / (np.abs(zn).max() + 1e-300)
             if change <= NEWTON_TOL or (change <= ROUNDOFF_TOL and change > 0.5 * last):
                 break
             last = change
         else:
-            return Segment(d[: k + 1], v[: k + 1], None, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s")
+            return d[: k + 1], v[: k + 1], k, f"Newton iteration did not converge in the step from t = {grid[k]:.6g} s", lam[: k + 1]
         a = ca * zn + ac
         d[k + 1], v[k + 1], lam[k + 1] = bd + h * h * beta * a, bv + h * gamma * a, ln
         z = zn
-    return Segment(d, v, (d[-1], v[-1], a, z, lam[-1]))
-
-
-def nonlinear_alpha(eqs: MotionEquations, motion: PrescribedMotion, t_out: np.ndarray, d0, v0, settings: Settings,
-                    constraint: NonlinearConstraints | None, forces: Sequence[NonlinearStrain | TorsionBending],
-                    baumgarte: tuple[float, float] | None) -> Solution:
-    """Step doubling over `_run`; constraint and the nonlinear elastic forces in the integration coordinates;
-    baumgarte: (alpha, beta) or None."""
-    def march(nodes, state):
-        return _run(eqs, motion, nodes, (d0, v0) if state is None else state, settings.rho_inf, constraint, forces,
-                    baumgarte)
-
-    return step_doubling(march, t_out, motion.breakpoints, settings)
+    return d, v, len(grid) - 1, "", lam

@@ -78,7 +78,7 @@ class Segment:
     d, v: (k + 1, n) coordinates and rates at the first k + 1 nodes of the chunk (k steps done);
     state: the integrator's state at the last of them (to resume from); message: "" when every
     step of the chunk was done, else why the march stopped; R: (k + 1, 3, 3) base attitudes at the
-    nodes (free base) or None.
+    nodes (free base) or None; lam: (k + 1, m) the constraint multipliers at the nodes, or None.
     """
 
     d: np.ndarray
@@ -86,6 +86,7 @@ class Segment:
     state: object
     message: str = ""
     R: np.ndarray | None = None
+    lam: np.ndarray | None = None
 
 
 def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -121,6 +122,12 @@ def grid_chunks(t_end: float, h: float, breakpoints, refine: int = 1, size: int 
             nodes = a + (b - a) * np.arange(i, j + 1) / n
             nodes[-1] = b if j == n else nodes[-1]
             yield nodes
+
+
+def step_grid(t_end: float, h: float, breakpoints, refine: int = 1) -> np.ndarray:
+    """All the nodes of `grid_chunks` in one array (for a whole-grid run: tests and benchmarks)."""
+    chunks = list(grid_chunks(t_end, h, breakpoints, refine))
+    return np.concatenate([c[:-1] for c in chunks] + [chunks[-1][-1:]])
 
 
 def hermite(nodes: np.ndarray, d: np.ndarray, v: np.ndarray, t: np.ndarray):

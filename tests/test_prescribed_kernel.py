@@ -1,0 +1,195 @@
+"""The compiled prescribed-motion loop (flexbeam._prescribed_kernel) against its readable reference.
+
+Term by term on random states: the NSD strain force, the torsion-bending force and the nonlinear
+constraint against their Python forms (round-off), the compiled tangents against finite differences
+of the compiled forces, and the whole step matrix against finite differences of the step residual. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
+Newton, Python) on the same grid, with a breakpoint of the motion inside the run, for every kind of
+term and without nonlinear terms; a run marched in two chunks equals one call.
+"""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from flexbeam import newton_alpha
+from flexbeam.integrators import initial_state, prescribed_run, prescribed_stepper, step_motion
+from flexbeam.step_control import step_grid
+from flexbeam.scenario import load, parse
+from flexbeam.simulation import prescribed_terms
+
+RHO_INF = 0.8
+
+
+def terms(name, modes=None, ramp_time=None, **keys):
+    """(scenario, equations, constraint, strain, coupling) of a built-in with [model], [ends] or
+    [simulation] keys replaced."""
+    raw, _ = load(name)
+    raw = copy.deepcopy(raw)
+    raw["modes"].update(modes or {})
+    if ramp_time is not None:
+        raw["motion"]["chain"][0]["ramp_time"] = ramp_time
+    for key, value in keys.items():
+        table = "ends" if key in ("root", "tip") else "model" if key in ("formulation", "torsion_bending") else "simulation"
+        raw.setdefault(table, {})[key] = value
+    sc = parse(raw)
+    eqs, _, constraint, strain, coupling = prescribed_terms(sc.model, sc.t_end)
+    return sc, eqs, constraint, strain, coupling
+
+
+@pytest.fixture(scope="module")
+def strip():
+    return terms("strip", modes={"lateral": 8})
+
+
+@pytest.fixture(scope="module")
+def nsd_strip():
+    return terms("strip", modes={"lateral": 8}, formulation="nsd")
+
+
+@pytest.fixture(scope="module")
+def channel():
+    return terms("channel3d")
+
+
+def tangent_by_differences(force, x, step):
+    return np.stack([(force(x + step * e) - force(x - step * e)) / (2 * step) for e in np.eye(len(x))], axis=1)
+
+
+def check_elastic(eqs, term, stepper, x):
+    f, K = stepper.elastic(x)
+    f_py, K_py = term.force_and_tangent(x)
+    scale = np.abs(f_py).max()
+    if hasattr(term, "quadratic_stiffness"):  # NSD: the Python form subtracts K_axial x from the full gradient
+        scale += np.abs(term.quadratic_stiffness @ x).max()
+    assert np.abs(f - f_py).max() <= 1e-12 * scale
+    step = 1e-6 * np.abs(x).max()
+    K_fd = tangent_by_differences(lambda y: stepper.elastic(y)[0], x, step)
+    assert np.abs(K - K_fd).max() <= 1e-6 * np.abs(K).max()
+    assert np.abs(K - K_py).max() <= 1e-11 * np.abs(K_py).max()
+
+
+def test_nsd_strain_force_and_tangent(nsd_strip):
+    _, eqs, _, strain, _ = nsd_strip
+    stepper = prescribed_stepper(eqs, RHO_INF, strain=strain)
+    rng = np.random.default_rng(3)
+    for scale in (1e-4, 1e-2):
+        check_elastic(eqs, strain, stepper, scale * rng.normal(size=eqs.size))
+
+
+def test_torsion_bending_force_and_tangent(channel):
+    _, eqs, _, _, coupling = channel
+    assert coupling is not None
+    stepper = prescribed_stepper(eqs, RHO_INF, coupling=coupling)
+    rng = np.random.default_rng(4)
+    for scale in (1e-3, 1e-1):
+        check_elastic(eqs, coupling, stepper, scale * rng.normal(size=eqs.size))
+
+
+def test_nonlinear_constraint_value_and_gradient(strip):
+    _, eqs, constraint, _, _ = strip
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint)
+    x = 1e-2 * np.random.default_rng(5).normal(size=eqs.size)
+    phi, G = stepper.constraint(x)
+    assert np.abs(phi - constraint.value(x)).max() <= 1e-14 * np.abs(x).max()
+    assert np.abs(G - constraint.gradient(x)).max() <= 1e-14 * np.abs(constraint.c).max()
+
+
+def compare_runs(sc, eqs, constraint, strain, coupling, baumgarte=None, step=1.25e-4, t_end=0.08):
+    """Max difference of the compiled run from the Python reference over the nodes, in units of the
+    peak of each: coordinates d, rates v, multipliers lam."""
+    motion = sc.model.motion
+    grid = step_grid(t_end, step, motion.breakpoints)
+    assert np.isin(motion.breakpoints, grid[1:-1]).any()  # the left-limit and restart path is taken
+    zero = np.zeros(eqs.size)
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling, baumgarte)
+    d, v, steps, message, lam = prescribed_run(stepper, motion, grid, zero, zero)
+    forces = [f for f in (strain, coupling) if f is not None]
+    d_py, v_py, steps_py, message_py, lam_py = newton_alpha._run(eqs, motion, grid, zero, zero, RHO_INF, constraint,
+                                                                 forces, baumgarte)
+    assert message == message_py == "" and steps == steps_py == len(grid) - 1
+    rel = lambda a, b: np.abs(a - b).max() / np.abs(b).max() if b.size else 0.0  # noqa: E731
+    return rel(d, d_py), rel(v, v_py), rel(lam, lam_py)
+
+
+@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "torsion_bending_held_tip", "torsion_bending", "linear"])
+def test_compiled_run_agrees_with_the_python_reference(case):
+    """Strip (8 lateral modes) held at both ends with a 0.05 s ramp, run 0.08 s (the ramp's end inside):
+    index-3 and Baumgarte rows, NSD; the channel held at its tip with the torsion-bending coupling
+    (a 5 s ramp, run 6 s), and with its tip free (the coupling alone, its 15 s ramp: a 5 s one twists
+    the free channel beyond 1 rad, out of the model's range); the spin-up without nonlinear
+    terms (a 2 s ramp, run 3 s). The reference's full Newton converges quadratically, far below the
+    compiled chord iteration's tolerance (1e-10 of max |z|); measured differences 1e-10 (index 3),
+    1.1e-8 (Baumgarte), 1.7e-9 (NSD), 9e-9 (the held channel), 3e-10 (the free channel), 5e-15 (the
+    spin-up: one solve per step in both) of peak."""
+    if case.startswith("torsion_bending"):
+        held = case.endswith("tip")
+        sc, eqs, constraint, strain, coupling = terms("channel3d", tip="clamped" if held else "free",
+                                                      ramp_time=5.0 if held else None)
+        assert (constraint is not None) == held and coupling is not None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2 if held else 2e-2, t_end=6.0 if held else 16.0)
+    elif case == "linear":  # one solve per step
+        sc, eqs, constraint, strain, coupling = terms("spinup", ramp_time=2.0)
+        assert constraint is strain is coupling is None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, step=1e-2, t_end=3.0)
+    else:
+        sc, eqs, constraint, strain, coupling = terms("strip", modes={"lateral": 8}, ramp_time=0.05,
+                                                      formulation="nsd" if case == "nsd" else "aigc")
+        baumgarte = (50.0, 50.0) if case == "baumgarte" else None
+        diff = compare_runs(sc, eqs, constraint, strain, coupling, baumgarte)
+    assert max(diff) < 3e-8, diff
+
+
+@pytest.mark.parametrize("case", ["strip", "spinup"])
+def test_a_run_in_chunks_equals_one_call(case):
+    """The state (d, v, a, z, lam) left by `march` continues the run: two chunks, the second starting at
+    the breakpoint (a restart) on the strip and before it on the spin-up, equal one call."""
+    sc, eqs, constraint, strain, coupling = (terms("strip", modes={"lateral": 8}, ramp_time=0.05) if case == "strip"
+                                             else terms("spinup", ramp_time=2.0))
+    motion = sc.model.motion
+    grid = step_grid(0.08, 1.25e-4, motion.breakpoints) if case == "strip" else step_grid(3.0, 1e-2, motion.breakpoints)
+    split = int(np.flatnonzero(np.isin(grid, motion.breakpoints))[0]) - (0 if case == "strip" else 7)
+    n, m, zero = eqs.size, 0 if constraint is None else 1, np.zeros(eqs.size)
+    args = step_motion(motion, grid)
+    runs = []
+    for chunks in ([slice(0, len(grid) - 1)], [slice(0, split), slice(split, len(grid) - 1)]):
+        stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling)
+        state = initial_state(stepper, motion, 0.0, zero, zero)
+        d = [state[:n].copy()]
+        for part in chunks:
+            k = part.stop - part.start
+            out = np.empty((k + 1, n)), np.empty((k + 1, n)), np.empty((k + 1, m))
+            chunk = {key: (value[part] if key not in ("omega_r", "feat_r") else value) for key, value in args.items()}
+            assert stepper.march(**chunk, state=state, d_out=out[0], v_out=out[1], lam_out=out[2]) == (k, 0)
+            d.append(out[0][1:])  # keep only the outputs
+        runs.append((np.concatenate([d[0][None]] + d[1:]), state))
+    (one, end1), (two, end2) = runs
+    assert np.abs(two - one).max() <= 1e-14 * np.abs(one).max()
+    assert np.abs(end2 - end1).max() <= 1e-14 * np.abs(end1).max()
+
+
+@pytest.mark.parametrize("case", ["index3", "baumgarte", "nsd", "channel", "channel_held_tip", "linear"])
+def test_step_matrix_is_the_derivative_of_the_residual(case):
+    """The iteration's matrix, formed at an iterate, against central differences of the compiled step
+    residual (eq. 7.3 and the constraint row) with respect to (z_{n+1}, lam) on a random state: every
+    tangent (K_tb, K_nsd, -lam P), G^T and the constraint row (Baumgarte's with its P terms)."""
+    name, keys = {"index3": ("strip", {}), "baumgarte": ("strip", {}), "nsd": ("strip", {"formulation": "nsd"}),
+                  "channel": ("channel3d", {}), "channel_held_tip": ("channel3d", {"tip": "clamped"}),
+                  "linear": ("spinup", {})}[case]
+    sc, eqs, constraint, strain, coupling = terms(name, modes={"lateral": 8} if name == "strip" else None, **keys)
+    stepper = prescribed_stepper(eqs, RHO_INF, constraint, strain, coupling, (50.0, 50.0) if case == "baumgarte" else None)
+    n, m = stepper.n, stepper.m
+    rng = np.random.default_rng(6)
+    h = sc.settings.step or 1e-2
+    scale = 1e-3 if name == "strip" else 1e-1
+    state = np.concatenate([scale * rng.normal(size=n), scale / h * rng.normal(size=3 * n) * np.repeat([1.0, 1 / h, 1 / h], n),
+                            rng.normal(size=m)])
+    omega, feat = sc.model.motion.features(np.array([0.3]))
+    y0 = np.concatenate([scale / h**2 * rng.normal(size=n), 10 * rng.normal(size=m)])
+    residual = lambda y: stepper.residual_and_matrix(h, omega[0], np.ascontiguousarray(feat[0]), state, y[:n], y[n:])  # noqa: E731
+    r, J = residual(y0)
+    step = 1e-6 * np.abs(y0)
+    J_fd = np.stack([(residual(y0 + s * e)[0] - residual(y0 - s * e)[0]) / (2 * s) for s, e in zip(step, np.eye(n + m))],
+                    axis=1)
+    assert np.all(np.abs(J - J_fd) <= 1e-6 * np.abs(J).max(axis=1, keepdims=True)), np.abs(J - J_fd).max()
