@@ -52,19 +52,21 @@ class ModalIntegrals:
     section_rotation_2nd: bool = True
 
 
-def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray, offset=None):
+def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray, offset=None, field=None):
     """Linear and local quadratic kinematic operators at the points x.
 
     offset: (c1, c2, c3), the point's position from the elastic axis in the section frame b (m);
-    default (0, e2, e3), the centroid. Returns (R1, Theta, R2_local) with R1: (3, nx, nu);
+    default (0, e2, e3), the centroid; field(name, derivative): the basis's functions at x (default
+    basis.field at x; basis.quadrature_field, cached, at the quadrature points). Returns (R1, Theta, R2_local) with R1: (3, nx, nu);
     Theta: (3, nx, nu); R2_local: (3, nx, nu, nu), the quadratic part of r_P without the
     foreshortening integral, which is non-local and added in `build_integrals` (eq. 4.3).
     """
     c1, c2, c3 = (0.0, *beam.eccentricity) if offset is None else offset
-    s = basis.field("s", x)
-    u2, u3 = basis.field("u2", x), basis.field("u3", x)
-    d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
-    th = basis.field("theta1", x)
+    field = field or (lambda name, k=0: basis.field(name, x, k))
+    s = field("s")
+    u2, u3 = field("u2"), field("u3")
+    d2, d3 = field("u2", 1), field("u3", 1)
+    th = field("theta1")
     theta = np.stack([th, -d3, d2])  # eq. 2.3
     t1, t2, t3 = theta
     # eq. 2.6 (theta x c added to the elastic axis)
@@ -85,6 +87,13 @@ def section_operators(basis: ModalBasis, beam: Beam, x: np.ndarray, offset=None)
     return R1, theta, R2
 
 
+def _weighted_products(A: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """sum_x w_x A[a, x, i] A[b, x, j], shape (3, 3, nu, nu), for A (3, nx, nu): one matrix product."""
+    three, nx, nu = A.shape
+    flat = A.transpose(1, 0, 2).reshape(nx, three * nu)
+    return ((flat.T * w) @ flat).reshape(three, nu, three, nu).transpose(0, 2, 1, 3)
+
+
 def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, second_order: bool = True) -> ModalIntegrals:
     """Compute every modal integral of the equations of motion (docs/derivation.md section 4).
 
@@ -94,10 +103,10 @@ def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, 
     L, rho = beam.length, beam.mass_per_length
     rule = basis.quadrature()
     x, w = rule.points, rule.weights
-    R1, theta, R2 = section_operators(basis, beam, x)
+    R1, theta, R2 = section_operators(basis, beam, x, field=basis.quadrature_field)
 
-    N = np.einsum("axi,x,bxj->abij", R1, rho * w, R1)
-    NR = np.einsum("axi,x,bxj->abij", theta, w, theta)
+    N = _weighted_products(R1, rho * w)
+    NR = _weighted_products(theta, w)
     F0 = np.einsum("axi,x->ai", R1, rho * w)
     F1 = np.einsum("axi,x->ai", R1, rho * x * w)
     FR = np.einsum("axi,x->ai", theta, w)
@@ -106,7 +115,7 @@ def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, 
 
     if foreshortening:  # R2_1 += -P(x): swap the order of integration (eq. 4.3),
         # int_0^L f(x) P(x) dx = int_0^L phi'^T phi'(sigma) [int_sigma^L f(x) dx] dsigma.
-        d2, d3 = basis.field("u2", x, 1), basis.field("u3", x, 1)
+        d2, d3 = basis.quadrature_field("u2", 1), basis.quadrature_field("u3", 1)
         slope = np.einsum("xi,xj->xij", d2, d2) + np.einsum("xi,xj->xij", d3, d3)
         H0[0] -= np.einsum("xij,x->ij", slope, rho * (L - x) * w)
         H1[0] -= np.einsum("xij,x->ij", slope, rho * 0.5 * (L**2 - x**2) * w)
@@ -117,9 +126,9 @@ def build_integrals(basis: ModalBasis, beam: Beam, foreshortening: bool = True, 
     EI3, EI2 = beam.bending_stiffness
     stiffness = np.zeros((basis.size, basis.size))
     for name, k, der in (("s", beam.axial_stiffness, 1), ("u2", EI3, 2), ("u3", EI2, 2), ("theta1", beam.torsional_stiffness, 1)):
-        phi = basis.field(name, x, der)
+        phi = basis.quadrature_field(name, der)
         stiffness += k * (phi.T * w) @ phi  # eq. 2.8
-    c2, c3 = basis.field("u2", x, 2), basis.field("u3", x, 2)
+    c2, c3 = basis.quadrature_field("u2", 2), basis.quadrature_field("u3", 2)
     biaxial = (c2.T * (x * w)) @ c3  # eq. 8.1
     return ModalIntegrals(mass, stiffness, N, NR, F0, F1, FR, H0, H1, J, np.array([0.0, *beam.eccentricity]), biaxial,
                           second_order)

@@ -155,6 +155,15 @@ class ModalBasis:
             out[:, self.slices[name]] = fam.evaluate(x, derivative)
         return out
 
+    @lru_cache(maxsize=64)
+    def quadrature_field(self, name: str, derivative: int = 0) -> np.ndarray:
+        """`field` at the points of `quadrature()`, computed once per basis (read-only): every modal
+        integral of a model is a sum over these points."""
+        out = self.field(name, self.quadrature().points, derivative)
+        out.flags.writeable = False
+        return out
+
+    @lru_cache(maxsize=16)
     def quadrature(self) -> "QuadratureRule":
         """The Gauss rule on [0, L] of every modal integral: exact to round-off for products of up
         to four of this basis's functions and their derivatives (four highest modes' worth of margin)."""

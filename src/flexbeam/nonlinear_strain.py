@@ -32,10 +32,8 @@ class NonlinearStrain:
 
     @classmethod
     def build(cls, basis: ModalBasis, beam: Beam) -> "NonlinearStrain":
-        rule = basis.quadrature()
-        x = rule.points
-        return cls(basis.field("s", x, 1), basis.field("u2", x, 1), basis.field("u3", x, 1),
-                   rule.weights * beam.axial_stiffness)
+        field = basis.quadrature_field
+        return cls(field("s", 1), field("u2", 1), field("u3", 1), basis.quadrature().weights * beam.axial_stiffness)
 
     def map(self, Z: np.ndarray) -> "NonlinearStrain":
         """In coordinates eta with q = Z eta."""
