@@ -11,7 +11,9 @@ first-order form of the same coupled equations, z = Mz^-1 g from the compiled ke
 finite-difference Jacobian; this baseline handles bases with at most one free rotation). For the
 strip, the compiled step loop alone at 28 and 56 lateral modes (time per step and per Newton
 iteration, factorisations) beside the Python reference loop (flexbeam.newton_alpha) on its first
-800 steps. Last, the start-up: the import times of numpy and flexbeam, the SciPy and matplotlib
+800 steps. Then, with the `validation` extra (exudyn), flexbeam's whole `run` process beside
+Exudyn's for the spin-up and the strip at the cheapest Exudyn settings that reach flexbeam's
+accuracy, each with its error against the converged reference. Last, the start-up: the import times of numpy and flexbeam, the SciPy and matplotlib
 modules a run imports (none is the aim), and the wall time of the whole `flexbeam run spinup`
 process beside a bare `python -c "import numpy"`, measured alternately, with their ratio; and the
 peak memory of long runs (the spin-up over 1e4 s, the satellite over 3000 s), each in a process of
@@ -32,6 +34,7 @@ import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -172,6 +175,51 @@ def step_loop_costs(raw, label, repeats, laterals=(28, 56), short=800):
               f"(newton_alpha) on the first {short} steps: {py_wall / short * 1e6:.0f} us per step")
 
 
+ROOT = Path(__file__).resolve().parents[1]
+# What a user would pick instead: Exudyn (geometrically nonlinear ANCF beams) at the cheapest settings
+# that reach flexbeam's accuracy against the converged references (validation/README.md), with the
+# column compared: (scenario, script and its options, reference CSV, column)
+EXUDYN_BASELINES = (
+    ("spinup", ["spinup_planar.py", "--nel", "4", "--h", "0.02"], "spinup_os4.csv", "tip_u2"),
+    ("strip", ["strip_membrane.py", "--nel", "32", "--h", "1e-4"], "strip_membrane.csv", "u2_at_0.5"),
+)
+
+
+def exudyn_baselines(repeats: int = 3):
+    """flexbeam's whole `run` process beside Exudyn's whole process for the same problem, each with its
+    error against the converged reference (max over the history, % of the reference's peak); needs the
+    `validation` extra (exudyn), skipped without it."""
+    import importlib.util
+
+    if importlib.util.find_spec("exudyn") is None:
+        print("\nExudyn baseline: skipped (pip install '.[validation]')")
+        return
+    print("\nExudyn baseline (whole processes, median of %d; error vs the converged reference, %% of peak):" % repeats)
+    for name, script, ref_name, column in EXUDYN_BASELINES:
+        ref_path = ROOT / "validation" / "reference" / ref_name
+        header = ref_path.read_text().splitlines()[0].split(",")
+        ref = np.loadtxt(ref_path, delimiter=",", skiprows=1)
+        k = header.index(column)
+        with tempfile.TemporaryDirectory() as tmp:
+            exu_cmd = [sys.executable, str(ROOT / "validation" / "exudyn_models" / script[0]), *script[1:], "--npy",
+                       f"{tmp}/exu.npy"]
+            fb_cmd = [sys.executable, "-m", "flexbeam", "run", name, "--out", f"{tmp}/fb"]
+            times = {"exudyn": [], "flexbeam": []}
+            for _ in range(repeats):
+                for key, cmd in (("flexbeam", fb_cmd), ("exudyn", exu_cmd)):
+                    start = time.perf_counter()
+                    subprocess.run(cmd, check=True, capture_output=True)
+                    times[key].append(time.perf_counter() - start)
+            exu = np.load(f"{tmp}/exu.npy")
+            fb_header = (Path(tmp) / "fb" / "results.csv").read_text().splitlines()[0].split(",")
+            fb = np.loadtxt(Path(tmp) / "fb" / "results.csv", delimiter=",", skiprows=1)
+        peak = np.abs(ref[:, k]).max()
+        err = lambda t, y: 100 * np.abs(np.interp(ref[:, 0], t, y) - ref[:, k]).max() / peak  # noqa: E731
+        print(f"  {name} ({column}): flexbeam {np.median(times['flexbeam']) * 1e3:.0f} ms, "
+              f"{err(fb[:, 0], fb[:, fb_header.index(column)]):.2f} %; Exudyn {' '.join(script[1:])}: "
+              f"{np.median(times['exudyn']) * 1e3:.0f} ms, {err(exu[:, 0], exu[:, k]):.2f} %")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -221,6 +269,7 @@ def main():
             print(f"  baseline SciPy Radau rtol={sc.settings.rtol:g}: {radau_wall * 1e3:8.2f} ms, {radau.stats['rhs_evaluations']} rhs "
                   f"evaluations; vs tight: {deviation(radau, tight)}")
     start_up()
+    exudyn_baselines()
     if not args.no_memory:
         memory()
 
