@@ -117,8 +117,10 @@ def radau_free(sc):
                   {"rhs_evaluations": nfev}, {"omega": omega})
 
 
+# the peak resident set of this process: VmHWM (ru_maxrss would keep the larger parent's across fork + exec)
+PEAK = "next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')) / 1024"
 MEMORY_RUN = """
-import resource, sys, tempfile, time
+import sys, tempfile, time
 from pathlib import Path
 from flexbeam import __version__, simulate
 from flexbeam.io import run_record, station_columns, write_results
@@ -130,16 +132,14 @@ start = time.perf_counter()
 r = simulate(sc.model, sc.t_end, sc.output_step, sc.method, sc.settings)
 with tempfile.TemporaryDirectory() as tmp:
     write_results(Path(tmp), r, run_record(sc, r, __version__, 0.0), station_columns(sc.model, r, sc.stations))
-print(len(r.t), r.stats["steps"], r.stats["step"], time.perf_counter() - start,
-      resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+print(len(r.t), r.stats["steps"], r.stats["step"], time.perf_counter() - start, """ + PEAK + """)
 """
 
 
 def memory():
     """Peak memory (resident set, MB) of long runs, each in a process of its own: simulate and write the files."""
     print("\nmemory: peak resident set of a whole long run (simulate + results.csv), a process each")
-    base = subprocess.run([sys.executable, "-c", "import resource, flexbeam.cli; "
-                           "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"],
+    base = subprocess.run([sys.executable, "-c", f"import flexbeam.cli; print({PEAK})"],
                           check=True, capture_output=True, text=True).stdout.split()[0]
     print(f"  import flexbeam alone: {float(base):.0f} MB")
     for name, t_end in (("spinup", 1e4), ("satellite", 3000.0)):

@@ -60,9 +60,16 @@ class Station:
         return cls(x, row("s"), P, row("u2"), row("u3"), row("theta1"))
 
     def deformation(self, q: np.ndarray) -> np.ndarray:
-        """(u1, u2, u3, theta1) at x for each row of q (nt, nu): shape (nt, 4), m and rad (eq. 2.4)."""
-        u1 = q @ self.S - 0.5 * ((q @ self.P) * q).sum(axis=1)
-        return np.stack([u1, q @ self.U2, q @ self.U3, q @ self.T], axis=1)
+        """(u1, u2, u3, theta1) at x for each row of q (nt, nu): shape (nt, 4), m and rad (eq. 2.4).
+
+        By blocks of rows, so that a long history needs no temporaries of its own size."""
+        out = np.empty((len(q), 4))
+        A = np.stack([self.S, self.U2, self.U3, self.T], axis=1)
+        for i in range(0, len(q), 65536):
+            block = q[i : i + 65536]
+            out[i : i + 65536] = block @ A
+            out[i : i + 65536, 0] -= 0.5 * np.einsum("ti,ti->t", block @ self.P, block)
+        return out
 
     def map(self, Z: np.ndarray) -> "Station":
         """The same station in the coordinates eta of q = Z eta (nu, k): its deformation(eta) is deformation(Z eta)."""
