@@ -204,20 +204,15 @@ def exudyn_baselines(repeats: int = 3):
             exu_cmd = [sys.executable, str(ROOT / "validation" / "exudyn_models" / script[0]), *script[1:], "--npy",
                        f"{tmp}/exu.npy"]
             fb_cmd = [sys.executable, "-m", "flexbeam", "run", name, "--out", f"{tmp}/fb"]
-            times = {"exudyn": [], "flexbeam": []}
-            for _ in range(repeats):
-                for key, cmd in (("flexbeam", fb_cmd), ("exudyn", exu_cmd)):
-                    start = time.perf_counter()
-                    subprocess.run(cmd, check=True, capture_output=True)
-                    times[key].append(time.perf_counter() - start)
+            times = interleaved({"flexbeam": fb_cmd, "exudyn": exu_cmd}, repeats)
             exu = np.load(f"{tmp}/exu.npy")
             fb_header = (Path(tmp) / "fb" / "results.csv").read_text().splitlines()[0].split(",")
             fb = np.loadtxt(Path(tmp) / "fb" / "results.csv", delimiter=",", skiprows=1)
         peak = np.abs(ref[:, k]).max()
         err = lambda t, y: 100 * np.abs(np.interp(ref[:, 0], t, y) - ref[:, k]).max() / peak  # noqa: E731
-        print(f"  {name} ({column}): flexbeam {np.median(times['flexbeam']) * 1e3:.0f} ms, "
+        print(f"  {name} ({column}): flexbeam {times['flexbeam'] * 1e3:.0f} ms, "
               f"{err(fb[:, 0], fb[:, fb_header.index(column)]):.2f} %; Exudyn {' '.join(script[1:])}: "
-              f"{np.median(times['exudyn']) * 1e3:.0f} ms, {err(exu[:, 0], exu[:, k]):.2f} %")
+              f"{times['exudyn'] * 1e3:.0f} ms, {err(exu[:, 0], exu[:, k]):.2f} %")
 
 
 def main():
@@ -274,6 +269,18 @@ def main():
         memory()
 
 
+def interleaved(commands: dict, repeats: int) -> dict:
+    """Median wall time (s) of each command (name: argv), run in turn `repeats` times, so that all see the
+    same load of the machine."""
+    times = {name: [] for name in commands}
+    for _ in range(repeats):
+        for name, command in commands.items():
+            start = time.perf_counter()
+            subprocess.run(command, check=True, capture_output=True)
+            times[name].append(time.perf_counter() - start)
+    return {name: float(np.median(t)) for name, t in times.items()}
+
+
 def import_time(module: str) -> float:
     """Seconds to import `module` in a fresh interpreter (what it adds to the interpreter's own start-up)."""
     code = f"import time; t = time.perf_counter(); import {module}; print(time.perf_counter() - t)"
@@ -293,14 +300,8 @@ def start_up(repeats: int = 9):
         heavy = sorted({line.split("|")[-1].strip() for line in trace.splitlines()
                         if line.split("|")[-1].strip().split(".")[0] in ("scipy", "matplotlib")})
         print(f"SciPy and matplotlib modules imported by `flexbeam run spinup`: {', '.join(heavy) if heavy else 'none'}")
-        bare = [sys.executable, "-c", "import numpy"]
-        times = {"run": [], "numpy": []}
-        for _ in range(repeats):
-            for key, command in (("run", cmd), ("numpy", bare)):
-                start = time.perf_counter()
-                subprocess.run(command, check=True, capture_output=True)
-                times[key].append(time.perf_counter() - start)
-    run, numpy_only = np.median(times["run"]), np.median(times["numpy"])
+        times = interleaved({"run": cmd, "numpy": [sys.executable, "-c", "import numpy"]}, repeats)
+    run, numpy_only = times["run"], times["numpy"]
     print(f"whole process `flexbeam run spinup` (start-up, run, files): {run * 1e3:.0f} ms; "
           f"`python -c \"import numpy\"`: {numpy_only * 1e3:.0f} ms; ratio {run / numpy_only:.2f} "
           f"(medians of {repeats}, interleaved)")
