@@ -2,5 +2,5 @@
 from Cython.Build import cythonize
 from setuptools import Extension, setup
 
-KERNELS = ("_coupled_kernel", "_prescribed_kernel")
-setup(ext_modules=cythonize([Extension(f"flexbeam.{k}", [f"src/flexbeam/{k}.pyx"]) for k in KERNELS]))
+KERNELS = ("solvers._coupled_kernel", "solvers._prescribed_kernel")
+setup(ext_modules=cythonize([Extension(f"flexbeam.{k}", [f"src/flexbeam/{k.replace('.', '/')}.pyx"]) for k in KERNELS]))

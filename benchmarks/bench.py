@@ -10,7 +10,7 @@ measured in the same run, SciPy's Radau at the default tolerance (for a free bas
 first-order form of the same coupled equations, z = Mz^-1 g from the compiled kernel, with a
 finite-difference Jacobian; this baseline handles bases with at most one free rotation). For the
 strip, the compiled step loop alone at 28 and 56 lateral modes (time per step and per Newton
-iteration, factorisations) beside the Python reference loop (flexbeam.newton_alpha) on its first
+iteration, factorisations) beside the Python reference loop (flexbeam.solvers.newton_alpha) on its first
 800 steps. Then, with the `validation` extra (exudyn), flexbeam's whole `run` process beside
 Exudyn's for the spin-up and the strip at the cheapest Exudyn settings that reach flexbeam's
 accuracy, each with its error against the converged reference. Last, the start-up: the import times of numpy and flexbeam, the SciPy and matplotlib
@@ -38,11 +38,12 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from flexbeam import newton_alpha, simulate  # noqa: E402
-from flexbeam.free_base import rotation_from_vector  # noqa: E402
-from flexbeam.integrators import prescribed_run, prescribed_stepper  # noqa: E402
-from flexbeam.step_control import step_grid  # noqa: E402
-from flexbeam.scenario import builtin_names, load, parse, variant  # noqa: E402
+from flexbeam import simulate
+from flexbeam.solvers import newton_alpha  # noqa: E402
+from flexbeam.model.free_base import rotation_from_vector  # noqa: E402
+from flexbeam.solvers.integrators import prescribed_run, prescribed_stepper  # noqa: E402
+from flexbeam.solvers.step_control import step_grid  # noqa: E402
+from flexbeam.frontend.scenario import builtin_names, load, parse, variant  # noqa: E402
 from flexbeam.simulation import Result, free_system, output_times, prescribed_terms  # noqa: E402
 
 
@@ -123,8 +124,8 @@ MEMORY_RUN = """
 import sys, tempfile, time
 from pathlib import Path
 from flexbeam import __version__, simulate
-from flexbeam.io import run_record, station_columns, write_results
-from flexbeam.scenario import load, parse
+from flexbeam.frontend.io import run_record, station_columns, write_results
+from flexbeam.frontend.scenario import load, parse
 raw, label = load(sys.argv[1])
 raw["simulation"]["t_end"] = float(sys.argv[2])
 sc = parse(raw, label)
@@ -139,7 +140,7 @@ print(len(r.t), r.stats["steps"], r.stats["step"], time.perf_counter() - start, 
 def memory():
     """Peak memory (resident set, MB) of long runs, each in a process of its own: simulate and write the files."""
     print("\nmemory: peak resident set of a whole long run (simulate + results.csv), a process each")
-    base = subprocess.run([sys.executable, "-c", f"import flexbeam.cli; print({PEAK})"],
+    base = subprocess.run([sys.executable, "-c", f"import flexbeam.frontend.cli; print({PEAK})"],
                           check=True, capture_output=True, text=True).stdout.split()[0]
     print(f"  import flexbeam alone: {float(base):.0f} MB")
     for name, t_end in (("spinup", 1e4), ("satellite", 3000.0)):
@@ -292,7 +293,7 @@ def start_up(repeats: int = 9):
     `flexbeam run spinup` imports, and its whole-process wall time beside `python -c "import numpy"`,
     the two measured interleaved (alternating) so that both see the same load of the machine."""
     print()
-    for module in ("numpy", "flexbeam", "flexbeam.cli"):
+    for module in ("numpy", "flexbeam", "flexbeam.frontend.cli"):
         print(f"import {module}: {np.median([import_time(module) for _ in range(repeats)]) * 1e3:.1f} ms (median of {repeats})")
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "flexbeam", "run", "spinup", "--out", tmp]

@@ -1,12 +1,12 @@
 """One place for defaults: a model built from Python with only the options a built-in scenario file
-writes down is the model the file gives (flexbeam.options), and it runs to the same results."""
+writes down is the model the file gives (flexbeam.model.options), and it runs to the same results."""
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from flexbeam import Model, simulate
-from flexbeam.scenario import builtin_names, load, parse
+from flexbeam.frontend.scenario import builtin_names, load, parse
 
 #: the scenario keys that are options of Model.build, by table
 OPTION_KEYS = {"ends": ("root", "tip", "natural_conditions"), "model": ("formulation", "torsion_bending"),

@@ -9,7 +9,7 @@ import copy
 
 import pytest
 
-from flexbeam.scenario import ScenarioError, load, parse
+from flexbeam.frontend.scenario import ScenarioError, load, parse
 from flexbeam.simulation import simulate
 
 L, EI = 10.0, 1.4e5  # the spin-up beam, ten times stiffer
@@ -59,7 +59,7 @@ def test_euler_buckling_of_a_compressed_cantilever():
     from scipy.linalg import eigvals
 
     from flexbeam import Beam, Law, ModalBasis, Model, PrescribedMotion
-    from flexbeam.beam_loads import BeamLoad
+    from flexbeam.terms.beam_loads import BeamLoad
 
     beam = Beam(length=L, mass_per_length=1.2, area=4e-4, youngs_modulus=7e10, I2=2e-6, I3=2e-6,
                 torsion_constant=4e-6, shear_modulus=2.7e10, rotatory_inertia=False)
@@ -83,7 +83,7 @@ def test_tip_torque_stiffness_from_exact_rotations():
     import numpy as np
 
     from flexbeam import Law, ModalBasis
-    from flexbeam.beam_loads import BeamLoad
+    from flexbeam.terms.beam_loads import BeamLoad
 
     def rot(k, a):
         c, s = np.cos(a), np.sin(a)

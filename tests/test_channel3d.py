@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from flexbeam import simulate
-from flexbeam.scenario import builtin_text, parse
+from flexbeam.frontend.scenario import builtin_text, parse
 
 REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"
 COLUMNS = ("tip_u1", "tip_u2", "tip_u3", "tip_theta1")

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import pytest
 from click.testing import CliRunner
 
-from flexbeam.cli import main
-from flexbeam.scenario import builtin_text
+from flexbeam.frontend.cli import main
+from flexbeam.frontend.scenario import builtin_text
 
 CONTRACT_COLUMNS = ["t", "tip_u1", "tip_u2", "tip_u3", "tip_theta1", "constraint_residual"]
 

@@ -1,5 +1,5 @@
 """The whole product of the model's options: every cell runs with each of its terms in effect, or is
-refused where the model is built (flexbeam.options; docs/scenarios.md, "Combinations").
+refused where the model is built (flexbeam.model.options; docs/scenarios.md, "Combinations").
 
 {prescribed, free base} x {aigc, igc, nsd, linear} x {tip free, pinned, clamped} x every subset of
 {tip body, beam loads, gravity, damping, torsion-bending coupling}: 768 cells. A cell that runs must
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from flexbeam import Beam, BaseLoad, ChainStep, FreeBase, Law, ModalBasis, Model, PrescribedMotion, Settings, simulate
-from flexbeam.beam_loads import BeamLoad
-from flexbeam.damping import Damping
-from flexbeam.options import ModelError
-from flexbeam.tip_body import TipBody
+from flexbeam.terms.beam_loads import BeamLoad
+from flexbeam.terms.damping import Damping
+from flexbeam.model.options import ModelError
+from flexbeam.terms.tip_body import TipBody
 
 TERMS = ("tip_body", "beam_loads", "gravity", "damping", "torsion_bending")
 # I3 = 4 I2: the torsion-bending coupling's E (I3 - I2) terms are non-zero

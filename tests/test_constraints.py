@@ -46,7 +46,7 @@ def test_unknown_method_is_refused_with_the_valid_names():
 def test_baumgarte_drives_a_violation_to_zero_at_its_rate():
     """Phi'' + 2 alpha Phi' + beta^2 Phi = 0 with alpha = beta = 10 1/s is critically damped:
     Phi(t) = Phi(0) (1 + 10 t) e^{-10 t} for a start at rest, for every constraint row."""
-    from flexbeam.integrators import generalized_alpha
+    from flexbeam.solvers.integrators import generalized_alpha
 
     from conftest import at_rest
 
@@ -71,7 +71,7 @@ def test_generalized_alpha_is_second_order():
 
 def test_dropping_unexcited_coordinates_changes_nothing():
     """Planar motion: u3 and theta1 are dropped before integrating; integrating them too gives the same answer."""
-    from flexbeam.integrators import generalized_alpha
+    from flexbeam.solvers.integrators import generalized_alpha
 
     model = build()
     r = simulate(model, 20.0, 0.1, settings=Settings(step=0.01))

@@ -1,4 +1,4 @@
-"""The compiled free-base step loop (flexbeam._coupled_kernel): a run marched in chunks is the run in one call."""
+"""The compiled free-base step loop (flexbeam.solvers._coupled_kernel): a run marched in chunks is the run in one call."""
 from __future__ import annotations
 
 import copy
@@ -6,9 +6,9 @@ import copy
 import numpy as np
 import pytest
 
-from flexbeam.coupled_alpha import NEWTON_MAX, NEWTON_TOL
-from flexbeam.step_control import alpha_parameters, grid_chunks
-from flexbeam.scenario import load, parse
+from flexbeam.solvers.coupled_alpha import NEWTON_MAX, NEWTON_TOL
+from flexbeam.solvers.step_control import alpha_parameters, grid_chunks
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import free_system
 
 

@@ -12,7 +12,7 @@ import copy
 import numpy as np
 import pytest
 
-from flexbeam.scenario import load, parse
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import simulate
 
 W1 = 1.87510**2 * np.sqrt(1.4e4 / (1.2 * 10.0**4))  # rad/s

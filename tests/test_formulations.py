@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from flexbeam import Beam, ModalBasis, Model, PrescribedMotion
-from flexbeam.io import station_columns
-from flexbeam.nonlinear_strain import NonlinearStrain
-from flexbeam.scenario import load, parse
+from flexbeam.frontend.io import station_columns
+from flexbeam.terms.nonlinear_strain import NonlinearStrain
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import simulate
 
 REFERENCE = Path(__file__).resolve().parents[1] / "validation" / "reference"

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from flexbeam import Beam, ModalBasis
-from flexbeam.coupled import CoupledSystem, rest_frequencies
-from flexbeam.free_base import FreeBase
-from flexbeam.model import Model
-from flexbeam.scenario import load, parse
+from flexbeam.solvers.coupled import CoupledSystem, rest_frequencies
+from flexbeam.model.free_base import FreeBase
+from flexbeam.model.model import Model
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import simulate
 
 from hub_beam_fe import hub_beam_frequencies
@@ -214,7 +214,7 @@ def test_force_and_torque_pulses_on_a_free_base():
 
 def test_rotation_vector_round_trip():
     """The attitude output (rotation vector) against Rodrigues' formula, near 0 and near a half turn too."""
-    from flexbeam.free_base import rotation_from_vector, rotation_vector
+    from flexbeam.model.free_base import rotation_from_vector, rotation_vector
 
     rng = np.random.default_rng(0)
     for angle in np.concatenate([rng.uniform(0, np.pi, 50), np.pi - np.logspace(-12, -2, 20), np.logspace(-12, -2, 20)]):

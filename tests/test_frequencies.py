@@ -13,7 +13,7 @@ Ip = rho / SPINUP_BEAM["area"] * (2 * I)  # polar rotatory inertia per length, k
 def family_frequencies(model, field):
     """Frequencies of the modes whose energy lies in one field (the families decouple at rest with e = 0)."""
     from scipy.linalg import eigh
-    from flexbeam.constraints import null_space_basis
+    from flexbeam.terms.constraints import null_space_basis
 
     Z = null_space_basis(model.basis, model.constraints)
     sl = model.basis.slices[field]

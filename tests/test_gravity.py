@@ -14,7 +14,7 @@ import pytest
 from scipy.linalg import eigvals
 
 from flexbeam import Beam, ModalBasis, Model, PrescribedMotion
-from flexbeam.scenario import load, parse
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import simulate
 
 L, RHO, EI = 10.0, 1.2, 1.4e5  # the spin-up beam, ten times stiffer

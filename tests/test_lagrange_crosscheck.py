@@ -1,10 +1,10 @@
 """Independent cross-check of the linearised equations of motion by Lagrange's equations.
 
 The package builds M q'' + C q' + K q = f with Kane's method and hand-derived modal integrals
-(flexbeam.integrals / flexbeam.equations). Here the same equations are obtained by a different
+(flexbeam.model.integrals / flexbeam.terms.equations). Here the same equations are obtained by a different
 route: the *exact* (non-linearised) kinetic energy T(q, q', t) of the beam on the moving base is
 implemented directly from its definition by Gauss quadrature (own rules, independent of
-`flexbeam.modes.gauss_rule`), and Lagrange's equations
+`flexbeam.model.modes.gauss_rule`), and Lagrange's equations
 
     d/dt (dT/dq') - dT/dq + K0 q = 0
 
@@ -51,8 +51,8 @@ import numpy as np
 import pytest
 
 from flexbeam import Beam, ModalBasis
-from flexbeam.equations import MotionEquations, motion_features
-from flexbeam.integrals import build_integrals
+from flexbeam.terms.equations import MotionEquations, motion_features
+from flexbeam.model.integrals import build_integrals
 
 L = 2.0
 # Tolerances on max|A_lagrange - A_package| / max|A_lagrange| (see module docstring): M, Cg and f

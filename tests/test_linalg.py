@@ -1,9 +1,9 @@
-"""flexbeam.linalg (NumPy only) against scipy.linalg's eigh(K, M) and null_space(A)."""
+"""flexbeam.model.linalg (NumPy only) against scipy.linalg's eigh(K, M) and null_space(A)."""
 import numpy as np
 import pytest
 import scipy.linalg
 
-from flexbeam.linalg import eigh, null_space
+from flexbeam.model.linalg import eigh, null_space
 
 
 @pytest.mark.parametrize("n", [1, 3, 8, 20])

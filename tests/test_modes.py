@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from flexbeam.modes import ModalBasis, ShapeFamily, clamped_clamped_roots, gauss_rule
+from flexbeam.model.modes import ModalBasis, ShapeFamily, clamped_clamped_roots, gauss_rule
 
 L = 3.0
 

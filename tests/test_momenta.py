@@ -1,4 +1,4 @@
-"""The momentum tensors of the free base (flexbeam.momenta) against the exact kinetic energy.
+"""The momentum tensors of the free base (flexbeam.terms.momenta) against the exact kinetic energy.
 
 The exact kinetic energy of base plus beam is built independently of flexbeam's integrals: the
 beam's T from test_lagrange_crosscheck.ExactKinetic (own quadrature, exact section rotations and
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from flexbeam import Beam
-from flexbeam.integrals import build_integrals
-from flexbeam.momenta import Momenta
+from flexbeam.model.integrals import build_integrals
+from flexbeam.terms.momenta import Momenta
 
 from test_lagrange_crosscheck import BASIS, L, ExactKinetic, make_beam
 

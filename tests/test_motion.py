@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from flexbeam.motion import ChainStep, Law, PrescribedMotion
+from flexbeam.model.motion import ChainStep, Law, PrescribedMotion
 
 LAWS = [
     Law("constant", {"value": 0.3}),

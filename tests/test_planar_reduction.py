@@ -8,8 +8,8 @@ from scipy.integrate import simpson
 
 from conftest import SPINUP_BEAM
 from flexbeam import Beam, ChainStep, Law, ModalBasis, PrescribedMotion
-from flexbeam.equations import MotionEquations, motion_features
-from flexbeam.integrals import build_integrals
+from flexbeam.terms.equations import MotionEquations, motion_features
+from flexbeam.model.integrals import build_integrals
 
 
 def planar_matrices(basis, rho, EA, EI, d, L):

@@ -1,8 +1,8 @@
-"""The compiled prescribed-motion loop (flexbeam._prescribed_kernel) against its readable reference.
+"""The compiled prescribed-motion loop (flexbeam.solvers._prescribed_kernel) against its readable reference.
 
 Term by term on random states: the NSD strain force, the torsion-bending force and the nonlinear
 constraint against their Python forms (round-off), the compiled tangents against finite differences
-of the compiled forces, and the whole step matrix against finite differences of the step residual. Whole runs: the compiled loop against flexbeam.newton_alpha._run (full
+of the compiled forces, and the whole step matrix against finite differences of the step residual. Whole runs: the compiled loop against flexbeam.solvers.newton_alpha._run (full
 Newton, Python) on the same grid, with a breakpoint of the motion inside the run, for every kind of
 term and without nonlinear terms; a run marched in two chunks equals one call.
 """
@@ -13,10 +13,10 @@ import copy
 import numpy as np
 import pytest
 
-from flexbeam import newton_alpha
-from flexbeam.integrators import initial_state, prescribed_run, prescribed_stepper, step_motion
-from flexbeam.step_control import step_grid
-from flexbeam.scenario import load, parse
+from flexbeam.solvers import newton_alpha
+from flexbeam.solvers.integrators import initial_state, prescribed_run, prescribed_stepper, step_motion
+from flexbeam.solvers.step_control import step_grid
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import prescribed_terms
 
 RHO_INF = 0.8

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from conftest import SPINUP_BEAM, build
-from flexbeam.equations import motion_features
+from flexbeam.terms.equations import motion_features
 
 rho, L, EI = SPINUP_BEAM["mass_per_length"], SPINUP_BEAM["length"], SPINUP_BEAM["youngs_modulus"] * SPINUP_BEAM["I3"]
 SCALE = np.sqrt(rho * L**4 / EI)  # s: lambda = Omega * SCALE

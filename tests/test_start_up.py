@@ -4,7 +4,7 @@ import sys
 
 CODE = """
 import sys
-from flexbeam.cli import main
+from flexbeam.frontend.cli import main
 for name, out in (("spinup", sys.argv[1]), ("satellite", sys.argv[2])):
     main(["run", name, "--out", out], standalone_mode=False)
 print(sorted(m for m in sys.modules if m.split(".")[0] in ("scipy", "matplotlib")))

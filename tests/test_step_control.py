@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from flexbeam import simulate
-from flexbeam import step_control
-from flexbeam.scenario import load, parse
-from flexbeam.step_control import Segment, Settings, grid_chunks, step_count, step_doubling
+from flexbeam.solvers import step_control
+from flexbeam.frontend.scenario import load, parse
+from flexbeam.solvers.step_control import Segment, Settings, grid_chunks, step_count, step_doubling
 
 
 def scenario(name, **sim):

@@ -16,9 +16,9 @@ import pytest
 from scipy.optimize import brentq
 
 from flexbeam import Beam, ModalBasis, Model, PrescribedMotion
-from flexbeam.scenario import load, parse
+from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import simulate
-from flexbeam.tip_body import TipBody
+from flexbeam.terms.tip_body import TipBody
 
 L, RHO, EI = 2.0, 3.0, 300.0
 BEAM = Beam(length=L, mass_per_length=RHO, area=1e-3, youngs_modulus=1e9, I2=3e-7, I3=3e-7,

@@ -13,14 +13,14 @@ import pytest
 from scipy.optimize import brentq
 
 from flexbeam import simulate
-from flexbeam.beam import Beam
-from flexbeam.constraints import null_space_basis
-from flexbeam.integrators import Settings
-from flexbeam.model import Model
-from flexbeam.modes import ModalBasis, gauss_rule
-from flexbeam.motion import PrescribedMotion
-from flexbeam.scenario import builtin_text, parse
-from flexbeam.torsion_bending import TorsionBending
+from flexbeam.model.beam import Beam
+from flexbeam.terms.constraints import null_space_basis
+from flexbeam.solvers.integrators import Settings
+from flexbeam.model.model import Model
+from flexbeam.model.modes import ModalBasis, gauss_rule
+from flexbeam.model.motion import PrescribedMotion
+from flexbeam.frontend.scenario import builtin_text, parse
+from flexbeam.terms.torsion_bending import TorsionBending
 
 
 def _rotation(axis, angle, derivative=False):

@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from flexbeam.scenario import load, parse  # noqa: E402
+from flexbeam.frontend.scenario import load, parse  # noqa: E402
 from flexbeam.simulation import simulate  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

@@ -13,12 +13,12 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from .beam import Beam  # noqa: E402
-from .free_base import BaseLoad, FreeBase  # noqa: E402
-from .integrators import METHODS, Settings  # noqa: E402
-from .model import Model  # noqa: E402
-from .modes import ModalBasis  # noqa: E402
-from .motion import ChainStep, Law, PrescribedMotion  # noqa: E402
+from .model.beam import Beam  # noqa: E402
+from .model.free_base import BaseLoad, FreeBase  # noqa: E402
+from .solvers.integrators import METHODS, Settings  # noqa: E402
+from .model.model import Model  # noqa: E402
+from .model.modes import ModalBasis  # noqa: E402
+from .model.motion import ChainStep, Law, PrescribedMotion  # noqa: E402
 from .simulation import Result, simulate  # noqa: E402
 
 __version__ = "0.1.0"

@@ -1,3 +1,3 @@
-from .cli import main
+from .frontend.cli import main
 
 main()

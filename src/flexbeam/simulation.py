@@ -6,12 +6,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .coupled import CoupledSystem, excited_coordinates, rest_frequencies
-from .coupled_alpha import coupled_alpha
-from .free_base import FreeBase, rotation_vector
-from .integrators import METHODS, generalized_alpha
-from .model import Model
-from .step_control import Settings
+from .solvers.coupled import CoupledSystem, excited_coordinates, rest_frequencies
+from .solvers.coupled_alpha import coupled_alpha
+from .model.free_base import FreeBase, rotation_vector
+from .solvers.integrators import METHODS, generalized_alpha
+from .model.model import Model
+from .solvers.step_control import Settings
 
 #: Deflection (fraction of the beam length) beyond which a model linear in the deformation is outside its
 #: range: the foreshortening and the rotation of the sections are then no longer small (docs/derivation.md 1).
@@ -270,7 +270,7 @@ def load_arms(model: Model) -> list[tuple[float, np.ndarray, np.ndarray]]:
     rho_O + (L, 0, 0) + (s, u2, u3)(L) and L rho_O + (L^2/2, 0, 0) + int (s, u2, u3) dx (the moment is
     arm x phi with phi the unit load's A components times its value; a torque has none).
     """
-    from .formulations import FORMULATIONS
+    from .model.formulations import FORMULATIONS
 
     L, rho_O = model.beam.length, np.asarray(model.motion.root_position, float)
     out = []

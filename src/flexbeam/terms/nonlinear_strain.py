@@ -17,8 +17,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .beam import Beam
-from .modes import ModalBasis
+from ..model.beam import Beam
+from ..model.modes import ModalBasis
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ R_{n+1} = R_n exp(skew(delta_rot)) (the Lie-group form; for one free rotation it
 z_{n+1} is found by Newton's method with the iteration matrix Mz + gamma' h C + beta' h^2 K,
 gamma' = gamma (1 - af)/(1 - am), beta' likewise (C, K: the deformation block's damping and
 stiffness at the current motion and the gyroscopic derivative of omega x (I omega + h)), factored
-once per step: a modified Newton method (docs/derivation.md section 9), the residual exact. The loop is compiled (flexbeam._coupled_kernel). A load that jumps (a pulse)
+once per step: a modified Newton method (docs/derivation.md section 9), the residual exact. The loop is compiled (flexbeam.solvers._coupled_kernel). A load that jumps (a pulse)
 is evaluated at the left limit at the end of a step that ends on its breakpoint, and the run
 restarts there with the accelerations recomputed from the equations: the impulse is then exact.
 """

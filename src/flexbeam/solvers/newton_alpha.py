@@ -1,4 +1,4 @@
-"""The readable reference of the compiled prescribed-motion loop (flexbeam._prescribed_kernel), and its test
+"""The readable reference of the compiled prescribed-motion loop (flexbeam.solvers._prescribed_kernel), and its test
 oracle: generalized-alpha with Newton iteration for prescribed motion with nonlinear terms (docs/derivation.md 10.3).
 
 The deformation equations (linear, in eta after the linear constraints are eliminated) gain the
@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .equations import MotionEquations
+from ..terms.equations import MotionEquations
 from .step_control import alpha_parameters
-from .motion import PrescribedMotion
+from ..model.motion import PrescribedMotion
 
 NEWTON_TOL = 1e-9  # relative change of eta'' that ends the iteration
 ROUNDOFF_TOL = 1e-6  # ... or below this one, once the changes stop falling (round-off of stiff axial terms)

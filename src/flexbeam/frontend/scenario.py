@@ -14,18 +14,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .beam import Beam
-from .beam_loads import BEAM_LOADS, BeamLoad
-from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
-from .damping import Damping
-from .formulations import FORMULATIONS
-from .free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
-from .integrators import METHODS, Settings
-from .model import Model
-from .modes import ModalBasis
-from .motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
-from .options import CONSTRAINT_METHODS, ModelError, ModelOptions, resolve
-from .tip_body import TipBody
+from ..model.beam import Beam
+from ..terms.beam_loads import BEAM_LOADS, BeamLoad
+from ..terms.constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
+from ..terms.damping import Damping
+from ..model.formulations import FORMULATIONS
+from ..model.free_base import BASE_EQUATIONS, DOFS, FRAMES, BaseLoad, FreeBase
+from ..solvers.integrators import METHODS, Settings
+from ..model.model import Model
+from ..model.modes import ModalBasis
+from ..model.motion import LAW_PARAMETERS, ChainStep, Law, PrescribedMotion
+from ..model.options import CONSTRAINT_METHODS, ModelError, ModelOptions, resolve
+from ..terms.tip_body import TipBody
 
 
 

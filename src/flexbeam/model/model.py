@@ -6,20 +6,20 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .beam import Beam
-from .constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
-from .damping import Damping
-from .equations import MotionEquations
+from ..terms.constraints import Constraints, NonlinearConstraints, baumgarte, boundary_constraints, eliminate, null_space_basis
+from ..terms.damping import Damping
+from ..terms.equations import MotionEquations
 from .formulations import FORMULATIONS
 from .free_base import FreeBase
 from .integrals import ModalIntegrals, build_integrals
 from .linalg import eigh, null_space
 from .modes import ModalBasis
-from .momenta import Momenta
+from ..terms.momenta import Momenta
 from .motion import PrescribedMotion
-from .nonlinear_strain import NonlinearStrain
+from ..terms.nonlinear_strain import NonlinearStrain
 from .options import ModelOptions, resolve
-from .torsion_bending import TorsionBending
-from .tip_body import TipBody
+from ..terms.torsion_bending import TorsionBending
+from ..terms.tip_body import TipBody
 
 
 def own_modes(basis: ModalBasis, Z: np.ndarray, M: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -83,8 +83,8 @@ class Model:
     equations: the deformation equations in the integration coordinates eta; q = transform @ eta.
     momenta: for a free base, the momentum tensors of docs/derivation.md eq. 9.2-9.3 in q, to
         second degree (the equations use them truncated when base_equations = "linear"); else None.
-    options: the resolved options (flexbeam.options.ModelOptions): ends, formulation (aigc | igc |
-        nsd | linear, flexbeam.formulations), torsion-bending coupling, constraint method;
+    options: the resolved options (flexbeam.model.options.ModelOptions): ends, formulation (aigc | igc |
+        nsd | linear, flexbeam.model.formulations), torsion-bending coupling, constraint method;
     nonlinear_constraints: constraints nonlinear in q (u1(L) = 0 of a tip held to the base, AIGC), in q;
     strain: the NSD formulation's nonlinear axial strain energy, in q; else None;
     torsion_bending: the second-order torsion-bending coupling (cubic strain energy), in q; else None;
@@ -123,7 +123,7 @@ class Model:
         tip_body: TipBody | None = None,
         **options,
     ) -> "Model":
-        """Build the model; options: the fields of flexbeam.options.ModelOptions (root, tip,
+        """Build the model; options: the fields of flexbeam.model.options.ModelOptions (root, tip,
         natural_conditions, formulation, torsion_bending, constraint_method, baumgarte_alpha,
         baumgarte_beta), with its defaults. A combination that is refused raises ModelError."""
         opts = resolve(ModelOptions(**options), basis.axial, basis.torsion, isinstance(motion, FreeBase),
@@ -136,7 +136,7 @@ class Model:
             tip_integrals = tip_body.integrals(basis, beam, form.foreshortening, form.second_order)
             full = full + MotionEquations.build(tip_integrals)
         loads = motion.beam_loads
-        if loads:  # loads on the beam: 3 more features each (flexbeam.beam_loads)
+        if loads:  # loads on the beam: 3 more features each (flexbeam.terms.beam_loads)
             terms = [load.unit_terms(basis, form.foreshortening, form.second_order) for load in loads]
             full = full.with_features(np.concatenate([k for k, _ in terms]), np.concatenate([f for _, f in terms]))
         constraints, nonlinear = boundary_constraints(basis, root, tip, opts.natural_conditions, form.nonlinear_tip_u1)

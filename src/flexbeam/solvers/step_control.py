@@ -170,7 +170,7 @@ def march_outputs(march: Callable[[np.ndarray, object], Segment], chunks, t_out:
     rotation: the columns of d that are base rotation increments (rad) when the march returns
     attitudes: the attitude at an output is the node's turned by the interpolated increment.
     """
-    from .free_base import rotation_from_vector
+    from ..model.free_base import rotation_from_vector
 
     d_out = v_out = R_out = None
     filled, steps, state, message, reached = 0, 0, None, "", float(t_out[0])

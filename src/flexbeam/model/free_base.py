@@ -93,7 +93,7 @@ class FreeBase:
     initial_mode_amplitudes: tuple[float, ...] = ()
     base_equations: str = "quadratic"
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    beam_loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam
+    beam_loads: tuple = ()  # flexbeam.terms.beam_loads.BeamLoad: loads on the beam
 
     @property
     def rotation_axes(self) -> np.ndarray:

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .equations import motion_features
+from ..terms.equations import motion_features
 
 LAW_PARAMETERS = {
     "constant": ("value",),
@@ -144,7 +144,7 @@ class PrescribedMotion:
 
     chain: tuple[ChainStep, ...]
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    beam_loads: tuple = ()  # flexbeam.beam_loads.BeamLoad: loads on the beam, 3 features each after the 12 of the motion
+    beam_loads: tuple = ()  # flexbeam.terms.beam_loads.BeamLoad: loads on the beam, 3 features each after the 12 of the motion
 
     @property
     def breakpoints(self) -> tuple[float, ...]:

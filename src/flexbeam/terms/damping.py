@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linalg import eigh
+from ..model.linalg import eigh
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .simulation import Result
+from ..simulation import Result
 
 RESULT_COLUMNS = ("t", "tip_u1", "tip_u2", "tip_u3", "tip_theta1", "constraint_residual")
 FREE_BASE_COLUMNS = ("omega1", "omega2", "omega3", "base_x", "base_y", "base_z", "base_angle1", "base_angle2",

@@ -7,7 +7,7 @@ translations, N components; eta''). At a state they satisfy
 
 with the beam rows the deformation equations of section 5 (linear in eta, with the base motion
 (omega, omega_dot, a_O) now unknown) and the base rows the momentum balances (eq. 9.7-9.8).
-The compiled kernel (flexbeam._coupled_kernel) forms Mz and g from the precomputed stacks and
+The compiled kernel (flexbeam.solvers._coupled_kernel) forms Mz and g from the precomputed stacks and
 tensors at each Newton iterate; this module holds the system's data and what is computed once.
 """
 from __future__ import annotations
@@ -18,9 +18,9 @@ from functools import cached_property
 import numpy as np
 
 from ._coupled_kernel import Kernel
-from .equations import SYMMETRIC_PAIRS, MotionEquations
-from .free_base import FreeBase
-from .momenta import Momenta
+from ..terms.equations import SYMMETRIC_PAIRS, MotionEquations
+from ..model.free_base import FreeBase
+from ..terms.momenta import Momenta
 
 _PAIR_I, _PAIR_J = (np.array(ix) for ix in zip(*SYMMETRIC_PAIRS))
 
@@ -57,7 +57,7 @@ class CoupledSystem:
 
     @cached_property
     def kernel(self) -> Kernel:
-        """The compiled equations and step loop (flexbeam._coupled_kernel) on this system's arrays (built once)."""
+        """The compiled equations and step loop (flexbeam.solvers._coupled_kernel) on this system's arrays (built once)."""
         e, m = self.eqs, self.momenta
         c = np.ascontiguousarray
         arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)

@@ -44,8 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .beam import Beam
-from .modes import ModalBasis
+from ..model.beam import Beam
+from ..model.modes import ModalBasis
 
 
 def _pairs(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .equations import EPS, skew
-from .integrals import ModalIntegrals
+from ..model.integrals import ModalIntegrals
 from .tip_body import TipBody
 
 E = np.stack([skew(e) for e in np.eye(3)])  # E[k] = skew(e_k)

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import click
 
-from . import __version__  # one BLAS thread: set by the package, before NumPy loads
+from .. import __version__  # one BLAS thread: set by the package, before NumPy loads
 from .io import run_record, station_columns, write_results
 from .scenario import ScenarioError, builtin_description, builtin_names, load, parse, variant
-from .simulation import simulate
+from ..simulation import simulate
 
 
 @click.group()
@@ -70,7 +70,7 @@ def compare(scenario: str, formulations: str, out: Path | None, reference: Path 
     run was made, 2 for a bad scenario or option.
     """
     from .compare import read_reference, run_formulations, write_comparison
-    from .formulations import FORMULATIONS
+    from ..model.formulations import FORMULATIONS
 
     names = [f.strip() for f in formulations.split(",") if f.strip()]
     unknown = [f for f in names if f not in FORMULATIONS]

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .io import run_record, station_columns, write_results
-from .simulation import simulate
+from ..simulation import simulate
 
 
 def run_formulations(variants: dict, out: Path, version: str) -> list[dict]:

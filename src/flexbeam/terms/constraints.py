@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .equations import MotionEquations
-from .linalg import null_space
-from .modes import ModalBasis
+from ..model.linalg import null_space
+from ..model.modes import ModalBasis
 
 ROOT_CONDITIONS = ("clamped", "pinned")
 TIP_CONDITIONS = ("free", "clamped", "pinned")

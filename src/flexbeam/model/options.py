@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
+from ..terms.constraints import NATURAL_CONDITIONS, ROOT_CONDITIONS, TIP_CONDITIONS
 from .formulations import FORMULATIONS
 
 CONSTRAINT_METHODS = ("elimination", "baumgarte")

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .modes import ModalBasis
-from .motion import Law
+from ..model.modes import ModalBasis
+from ..model.motion import Law
 
 BEAM_LOADS = ("tip_force", "tip_torque", "distributed_force")
 

@@ -1,10 +1,10 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.coupled_alpha).
+"""Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.solvers.coupled_alpha).
 
 `Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
 tensors), and `Kernel.march` takes the Arnold-Bruls
 generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
-solved by the dense LU of flexbeam._dense (no SciPy import).
+solved by the dense LU of flexbeam.solvers._dense (no SciPy import).
 """
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
 
@@ -80,7 +80,7 @@ cdef class Kernel:
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
                  bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB):
-        """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
+        """The arrays of flexbeam.solvers.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
 
         Loads on the beam (nl of them; Ks, Fs carry 3 features each after the 12 of the motion):
         bl_axis (0..2), bl_inertial (frame flag), bl_torque (1: a torque), bl_total (the force's

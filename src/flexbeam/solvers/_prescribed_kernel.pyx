@@ -7,8 +7,8 @@ One step loop for every prescribed case: the deformation equations at t_{n+1},
 
 with C = D0 + sum_k omega_k C_k, K = K0 + sum_m c_m K_m, f = sum_m c_m f_m contracted from the
 stacks of MotionEquations, f_tb the torsion-bending force (_torsion_bending.pxd), f_nsd the NSD
-axial force (flexbeam.nonlinear_strain), Phi the nonlinear constraints c q - 1/2 q^T P q
-(flexbeam.constraints.NonlinearConstraints). The Python reference is flexbeam.newton_alpha._run;
+axial force (flexbeam.terms.nonlinear_strain), Phi the nonlinear constraints c q - 1/2 q^T P q
+(flexbeam.terms.constraints.NonlinearConstraints). The Python reference is flexbeam.solvers.newton_alpha._run;
 tests/test_prescribed_kernel.py holds the two together, term by term and on whole runs.
 
 Per step, from (d, v, a, z, lam) at t_n: bd = d + h v + h^2 (1/2 - beta) a, bv = v + h (1 - gamma) a,
@@ -163,7 +163,7 @@ cdef class Stepper:
 
     cdef void _strain(self, const double* x, double* force) noexcept nogil:
         """force += f_nsd(x) = A1^T (w (eps - A1 x)) + D2^T (w eps s2) + D3^T (w eps s3) (the part beyond
-        K0 x of dV_axial/dx, flexbeam.nonlinear_strain); keeps s2, s3, eps for `_strain_tangent`."""
+        K0 x of dV_axial/dx, flexbeam.terms.nonlinear_strain); keeps s2, s3, eps for `_strain_tangent`."""
         cdef int i, k, n = self.n
         cdef double a, b, l, e, w
         cdef const double* A1k
@@ -468,7 +468,7 @@ cdef class Stepper:
         (the right limits there) from which z and lam are recomputed before the step (a = z).
         d_out, v_out (N + 1, n), lam_out (N + 1, m): the nodes, row 0 the first (lam: its right limit
         at a restart). On return `state` holds the last node reached, so that a run can be marched
-        in chunks of steps (flexbeam.integrators.step_motion sliced), keeping only the outputs: with
+        in chunks of steps (flexbeam.solvers.integrators.step_motion sliced), keeping only the outputs: with
         the same Stepper (its cached S and factorisation go on), the chunks equal one call.
         Returns (steps done, code): code 0 all done, 1 a non-finite state in the next step, 2 the
         iteration did not converge in it.

@@ -28,12 +28,12 @@ from __future__ import annotations
 import numpy as np
 
 from ._prescribed_kernel import Stepper
-from .constraints import NonlinearConstraints
-from .equations import MotionEquations
-from .motion import PrescribedMotion
-from .nonlinear_strain import NonlinearStrain
+from ..terms.constraints import NonlinearConstraints
+from ..terms.equations import MotionEquations
+from ..model.motion import PrescribedMotion
+from ..terms.nonlinear_strain import NonlinearStrain
 from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
-from .torsion_bending import TorsionBending
+from ..terms.torsion_bending import TorsionBending
 
 
 PRESCRIBED_TOL = 1e-10  # the chord iteration's stopping rule: max |change of z| <= tol max |z| (Stepper)

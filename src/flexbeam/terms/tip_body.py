@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .beam import Beam
-from .integrals import ModalIntegrals, section_operators
-from .modes import ModalBasis
+from ..model.beam import Beam
+from ..model.integrals import ModalIntegrals, section_operators
+from ..model.modes import ModalBasis
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,1 @@
+"""flexbeam.frontend: scenario files, result files, comparisons and the command line."""

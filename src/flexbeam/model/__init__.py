@@ -1,0 +1,1 @@
+"""flexbeam.model.model: the beam, its modal basis and integrals, the options, the immutable Model, the base's motion."""

@@ -1,0 +1,1 @@
+"""flexbeam.solvers: time integration: step control, the compiled step loops, the SciPy methods."""

@@ -1,0 +1,1 @@
+"""flexbeam.terms: the physical terms of the equations: motion features, constraints, couplings, loads, momenta."""
