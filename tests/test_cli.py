@@ -163,8 +163,8 @@ FREE_BAD = [
     ("end = 5.0                # s", "end = 0.0", "end must be > start"),
     ('law = "pulse"', 'law = "spinup"', "motion.torques[0].law must be one of: constant, pulse, sine, table"),
     ('kind = "free"', 'kind = "free"\nchain = []', "motion.chain is not a known key"),
-    ("[simulation]", '[model]\ntorsion_bending = "second_order"\n[simulation]',
-     "model.torsion_bending = 'second_order' is not available here (a free base does not have it in this version)"),
+    ("[simulation]", '[model]\nformulation = "linear"\ntorsion_bending = "second_order"\n[simulation]',
+     "model.torsion_bending = 'second_order' is not available here (model.formulation = 'linear' has linear kinematics)"),
 ]
 
 

@@ -30,9 +30,11 @@ def _cell(free: bool, terms: frozenset):
     # a distributed force (N/m): a force at a held tip would go into the support and do nothing
     loads = (BeamLoad("distributed_force", 3, "base", Law("constant", {"value": 0.05})),) if "beam_loads" in terms else ()
     gravity = GRAVITY if "gravity" in terms else (0.0, 0.0, 0.0)
-    if free:  # only the rotation about a3 is free: gravity bends the beam (a free fall would not)
-        return FreeBase(mass=5.0, inertia=np.diag([1.0, 1.0, 2.0]), free_dofs=("rz",),
-                        loads=(BaseLoad("torque", 3, "base", Law("pulse", {"value": 1.0, "start": 0.0, "end": 0.1})),),
+    if free:  # the rotations are free, A* is held: gravity bends the beam (a free fall would not); torques about
+        # a3 and a2 move u2, u3 and so the twist
+        pulse = lambda value: Law("pulse", {"value": value, "start": 0.0, "end": 0.1})  # noqa: E731
+        return FreeBase(mass=5.0, inertia=np.diag([1.0, 1.0, 2.0]), free_dofs=("rx", "ry", "rz"),
+                        loads=(BaseLoad("torque", 3, "base", pulse(1.0)), BaseLoad("torque", 2, "base", pulse(0.5))),
                         gravity=gravity, beam_loads=loads)
     return PrescribedMotion((ChainStep(rotate=3, law=SPIN), ChainStep(rotate=2, law=NOD)), gravity, loads)
 
@@ -75,8 +77,6 @@ def test_every_cell_runs_with_its_terms_or_is_refused(free, formulation, tip):
 def test_what_is_refused():
     """The refusals are the documented ones (docs/scenarios.md), for the API as for a scenario file."""
     none = frozenset()
-    with pytest.raises(ModelError, match="torsion_bending = 'second_order' is not available here .a free base"):
-        _build(True, "aigc", "free", frozenset({"torsion_bending"}))
     with pytest.raises(ModelError, match="a free base with nonlinear terms"):
         _build(True, "nsd", "free", none)
     with pytest.raises(ModelError, match="a free base with nonlinear terms"):

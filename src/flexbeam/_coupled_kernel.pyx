@@ -2,13 +2,15 @@
 """Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.coupled_alpha).
 
 `Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
-tensors), and `Kernel.march` takes the Arnold-Bruls
+tensors; the deformation rows with the torsion-bending force of _torsion_bending.pxd, eq. 9.11), and
+`Kernel.march` takes the Arnold-Bruls
 generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
 solved by the dense LU of flexbeam._dense (no SciPy import).
 """
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
 
 from ._dense cimport lu_factor, lu_solve
+from ._torsion_bending cimport coupling, coupling_tangent
 
 import numpy as np
 
@@ -77,10 +79,20 @@ cdef class Kernel:
     cdef int icomp[9]  # the components 3 a + b of I(q) and its rate that are read, ni of them
     cdef int ni
     cdef bint need_S, need_dS  # the first moment S is read; its rate terms and dS/dq are read
+    # nonlinear elastic forces of the deformation rows: the torsion-bending coupling (W of shape (0, 0, 0): none)
+    cdef const double[:, :, ::1] W
+    cdef const double[:, ::1] Q4, At, Ab, Ac
+    cdef double[::1] tb_t, tb_b, tb_c, tb_mt, tb_d, tb_gt, tb_gl, tb_ft, tb_fb, tb_fc, fel
+    cdef double[:, ::1] Xtt, Xll, Xtb, Xtc, Xbc, G3, Tel
+    cdef bint elastic_on
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
-                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB):
+                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB, W, Q4, At, Ab, Ac):
         """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
+
+        W (nt, nl, nl), Q4, At, Ab, Ac: the torsion-bending tensors in the deformation coordinates
+        (flexbeam.torsion_bending.TorsionBending; W of shape (0, 0, 0): none); their force dV/deta joins
+        the deformation rows, their tangent the iteration matrix (docs/derivation.md section 9).
 
         Loads on the beam (nl of them; Ks, Fs carry 3 features each after the 12 of the motion):
         bl_axis (0..2), bl_inertial (frame flag), bl_torque (1: a torque), bl_total (the force's
@@ -106,7 +118,38 @@ cdef class Kernel:
         self.R1 = np.zeros((3, 3))
         self.piv = np.zeros(N, dtype=np.intc)
         np.asarray(self.A)[nb:, nb:] = M  # the deformation block of Mz is constant
+        self.W, self.Q4, self.At, self.Ab, self.Ac = W, Q4, At, Ab, Ac
+        nt, nl = W.shape[0], W.shape[1]
+        self.tb_t, self.tb_ft = np.zeros(nt), np.zeros(nt)
+        self.tb_b, self.tb_c, self.tb_fb, self.tb_fc = np.zeros(nl), np.zeros(nl), np.zeros(nl), np.zeros(nl)
+        self.tb_mt, self.tb_gt = np.zeros(Q4.shape[0]), np.zeros(Q4.shape[0])
+        self.tb_d, self.tb_gl = np.zeros(Q4.shape[1]), np.zeros(Q4.shape[1])
+        self.Xtt, self.Xll, self.Xtb = np.zeros((nt, nt)), np.zeros((nl, nl)), np.zeros((nt, nl))
+        self.Xtc, self.Xbc, self.G3 = np.zeros((nt, nl)), np.zeros((nl, nl)), np.zeros((max(nt, nl), n))
+        self.fel, self.Tel = np.zeros(n), np.zeros((n, n))
+        self.elastic_on = nt > 0
         self.sparsity()
+
+    cdef void _elastic(self) noexcept nogil:
+        """self.fel = the nonlinear elastic force f_tb at self.eta (N per unit of the coordinates)."""
+        coupling(self.W, self.Q4, self.At, self.Ab, self.Ac, self.eta, self.tb_t, self.tb_b, self.tb_c, self.tb_mt,
+                 self.tb_d, self.tb_gt, self.tb_gl, self.tb_ft, self.tb_fb, self.tb_fc, self.fel)
+
+    cdef void _elastic_tangent(self) noexcept nogil:
+        """self.Tel = d fel / d eta at the state `_elastic` last evaluated."""
+        self.Tel[:, :] = 0.0
+        coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
+                         self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, &self.Tel[0, 0], self.n)
+
+    def elastic(self, x):
+        """(f, K) at the deformation coordinates x (n,): the nonlinear elastic force of the deformation
+        rows and its tangent (N and N/m per unit of the coordinates); zeros without such terms. For the tests."""
+        np.asarray(self.eta)[:] = x
+        if not self.elastic_on:
+            return np.zeros(self.n), np.zeros((self.n, self.n))
+        self._elastic()
+        self._elastic_tangent()
+        return np.array(self.fel), np.array(self.Tel)
 
     cdef void sparsity(self):
         """Which terms of `assemble` can be non-zero, from the free degrees of freedom, rho and gravity.
@@ -244,8 +287,10 @@ cdef class Kernel:
             for c in range(3):
                 self.coef[12 + 3 * l + c] = self.phi_l[l, c]
         skew(&self.rho[0], skr)
+        if self.elastic_on:
+            self._elastic()
         for i in range(n):
-            x = 0.0
+            x = self.fel[i] if self.elastic_on else 0.0
             for j in range(n):
                 x = x + self.C[i, j] * self.etad[j] + self.K0[i, j] * self.eta[j]
             for f in range(self.f3, self.feats.shape[0]):
@@ -338,6 +383,11 @@ cdef class Kernel:
         for i in range(N):
             for j in range(N):
                 self.It[i, j] = self.A[i, j]
+        if self.elastic_on:
+            self._elastic_tangent()
+            for i in range(n):
+                for j in range(n):
+                    self.It[nb + i, nb + j] += cd * self.Tel[i, j]
         for i in range(n):
             for j in range(n):
                 self.It[nb + i, nb + j] += cv * self.C[i, j] + cd * self.K0[i, j]

@@ -31,7 +31,7 @@ class ModelOptions:
     how the constraints are solved (Baumgarte's alpha and beta in 1/s).
 
     torsion_bending "auto": "second_order" for AIGC in prescribed motion with a twist family, else
-    "linear" (docs/derivation.md section 13).
+    "linear" (docs/derivation.md section 13); a free base takes "second_order" when asked.
     """
 
     root: str = "clamped"
@@ -81,14 +81,13 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
     if not ok:
         raise ModelError(p)
     formulation = options.formulation
-    available = formulation != "linear" and torsion > 0 and not free_base
+    available = formulation != "linear" and torsion > 0
     torsion_bending = options.torsion_bending
     if torsion_bending == "auto":
-        torsion_bending = "second_order" if available and formulation == "aigc" else "linear"
+        torsion_bending = "second_order" if available and formulation == "aigc" and not free_base else "linear"
     elif torsion_bending == "second_order" and not available:
         why = ("model.formulation = 'linear' has linear kinematics" if formulation == "linear" else
-               "modes.torsion = 0 switches the twist off" if not torsion else
-               "a free base does not have it in this version")
+               "modes.torsion = 0 switches the twist off")
         p.append(f"model.torsion_bending = 'second_order' is not available here ({why}); expected 'linear'")
     if options.tip_held and axial < 1:
         p.append(f"ends.tip = {options.tip!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")

@@ -242,7 +242,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history["rigid_omega"] = rigid_omega
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
-    stats = _stats(model, method, sol, len(keep), wall)
+    stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": system.coupling is not None}
     return Result(sol.t[:rows], sol.d[:rows, nb:], sol.v[:rows, nb:], Z, tip[:rows], model.constraint_residual(q[:rows]),
                   status, stats, history, _warnings(sol, tip[:rows], model.beam.length))
 
@@ -254,13 +254,21 @@ def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledS
     """
     momenta = model.base_momenta()
     keep = excited_coordinates(model.equations, momenta, model.motion, eta0)
+    coupling = None if model.torsion_bending is None else model.torsion_bending.map(model.transform)
+    if coupling is not None:  # it drives the third of twist, u2, u3 from two that move; with fewer it vanishes
+        extra = coupling.driven(np.isin(np.arange(len(eta0)), keep))
+        if extra.any():
+            keep = excited_coordinates(model.equations, momenta, model.motion, np.abs(eta0) + extra)
+        else:
+            coupling = None
     arms = load_arms(model)
 
-    def system(k):
+    def system(k, coupled):
         return CoupledSystem(model.equations.select(k), momenta.select(k), model.motion,
-                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms))
+                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms),
+                             coupling.select(k) if coupled and coupling is not None else None)
 
-    return system(keep), system(keep[:0]), keep
+    return system(keep, True), system(keep[:0], False), keep
 
 
 def load_arms(model: Model) -> list[tuple[float, np.ndarray, np.ndarray]]:
@@ -294,7 +302,8 @@ def base_history(model: Model, system: CoupledSystem, Z, d, v, R) -> dict:
     in eta (fewer coordinates than q).
     omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
     the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
-    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V + the potential of gravity (J); angular_momentum (nt, 3):
+    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (with the coupling's V3 + V4) + the potential
+    of gravity (J); angular_momentum (nt, 3):
     N components, kg m^2/s, about the system mass centre when a translation is free, else about A*
     (held fixed); linear_momentum (nt, 3): N components, kg m/s.
     """
@@ -318,6 +327,8 @@ def base_history(model: Model, system: CoupledSystem, Z, d, v, R) -> dict:
     if len(system.trans):  # about the system mass centre G: H_G = H_A* - (r_G - r_A*) x p
         H = H - np.cross(S, P) / m.mass
     energy = m.kinetic_energy(eta, eta_dot, omega, V, Z.T @ model.mass @ Z) + 0.5 * ((eta @ (Z.T @ I.stiffness @ Z)) * eta).sum(axis=1)
+    if system.coupling is not None:  # the cubic and quartic strain energy V3 + V4 (docs/derivation.md 13)
+        energy = energy + system.coupling.energy(eta)
     g = np.asarray(model.motion.gravity, float)  # potential of gravity: -g . (m r_A* + R S)
     energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, S)) @ g
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
