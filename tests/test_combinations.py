@@ -77,9 +77,7 @@ def test_every_cell_runs_with_its_terms_or_is_refused(free, formulation, tip):
 def test_what_is_refused():
     """The refusals are the documented ones (docs/scenarios.md), for the API as for a scenario file."""
     none = frozenset()
-    with pytest.raises(ModelError, match="a free base with nonlinear terms"):
-        _build(True, "nsd", "free", none)
-    with pytest.raises(ModelError, match="a free base with nonlinear terms"):
+    with pytest.raises(ModelError, match="a free base with a tip held to the base"):
         _build(True, "aigc", "clamped", none)
     with pytest.raises(ModelError, match="model.formulation = 'linear' has linear kinematics"):
         _build(False, "linear", "free", frozenset({"torsion_bending"}))

@@ -2,7 +2,8 @@
 """Compiled step loop of the free base and beam (docs/derivation.md section 9; flexbeam.coupled_alpha).
 
 `Kernel.assemble` forms Mz z = g (docs/derivation.md eqs. 9.6-9.9, as loops over the precomputed
-tensors; the deformation rows with the torsion-bending force of _torsion_bending.pxd, eq. 9.11), and
+tensors; the deformation rows with the torsion-bending force of _torsion_bending.pxd and the NSD
+axial force of _nonlinear_strain.pxd, eq. 9.11), and
 `Kernel.march` takes the Arnold-Bruls
 generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
 solved by the dense LU of flexbeam._dense (no SciPy import).
@@ -10,6 +11,7 @@ solved by the dense LU of flexbeam._dense (no SciPy import).
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
 
 from ._dense cimport lu_factor, lu_solve
+from ._nonlinear_strain cimport strain_force, strain_tangent
 from ._torsion_bending cimport coupling, coupling_tangent
 
 import numpy as np
@@ -80,19 +82,24 @@ cdef class Kernel:
     cdef int ni
     cdef bint need_S, need_dS  # the first moment S is read; its rate terms and dS/dq are read
     # nonlinear elastic forces of the deformation rows: the torsion-bending coupling (W of shape (0, 0, 0): none)
+    # and the NSD strain (A1 with no rows: none)
     cdef const double[:, :, ::1] W
-    cdef const double[:, ::1] Q4, At, Ab, Ac
+    cdef const double[:, ::1] Q4, At, Ab, Ac, A1, D2, D3
+    cdef const double[::1] wEA
+    cdef double[::1] s2, s3, eps
+    cdef double[:, ::1] Hs
     cdef double[::1] tb_t, tb_b, tb_c, tb_mt, tb_d, tb_gt, tb_gl, tb_ft, tb_fb, tb_fc, fel
     cdef double[:, ::1] Xtt, Xll, Xtb, Xtc, Xbc, G3, Tel
     cdef bint elastic_on
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
-                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB, W, Q4, At, Ab, Ac):
+                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB, W, Q4, At, Ab, Ac, A1, D2, D3, wEA):
         """The arrays of flexbeam.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
 
         W (nt, nl, nl), Q4, At, Ab, Ac: the torsion-bending tensors in the deformation coordinates
-        (flexbeam.torsion_bending.TorsionBending; W of shape (0, 0, 0): none); their force dV/deta joins
-        the deformation rows, their tangent the iteration matrix (docs/derivation.md section 9).
+        (flexbeam.torsion_bending.TorsionBending; W of shape (0, 0, 0): none); A1, D2, D3 (nx, n), wEA (nx,) N:
+        the NSD strain at the quadrature points (flexbeam.nonlinear_strain; nx = 0: none). Their forces join
+        the deformation rows, their tangents the iteration matrix (docs/derivation.md eq. 9.11).
 
         Loads on the beam (nl of them; Ks, Fs carry 3 features each after the 12 of the motion):
         bl_axis (0..2), bl_inertial (frame flag), bl_torque (1: a torque), bl_total (the force's
@@ -126,20 +133,32 @@ cdef class Kernel:
         self.tb_d, self.tb_gl = np.zeros(Q4.shape[1]), np.zeros(Q4.shape[1])
         self.Xtt, self.Xll, self.Xtb = np.zeros((nt, nt)), np.zeros((nl, nl)), np.zeros((nt, nl))
         self.Xtc, self.Xbc, self.G3 = np.zeros((nt, nl)), np.zeros((nl, nl)), np.zeros((max(nt, nl), n))
+        self.A1, self.D2, self.D3, self.wEA = A1, D2, D3, wEA
+        nx = A1.shape[0]
+        self.s2, self.s3, self.eps, self.Hs = np.zeros(nx), np.zeros(nx), np.zeros(nx), np.zeros((nx, n))
         self.fel, self.Tel = np.zeros(n), np.zeros((n, n))
-        self.elastic_on = nt > 0
+        self.elastic_on = nt > 0 or nx > 0
         self.sparsity()
 
     cdef void _elastic(self) noexcept nogil:
-        """self.fel = the nonlinear elastic force f_tb at self.eta (N per unit of the coordinates)."""
-        coupling(self.W, self.Q4, self.At, self.Ab, self.Ac, self.eta, self.tb_t, self.tb_b, self.tb_c, self.tb_mt,
-                 self.tb_d, self.tb_gt, self.tb_gl, self.tb_ft, self.tb_fb, self.tb_fc, self.fel)
+        """self.fel = the nonlinear elastic force f_tb + f_nsd at self.eta (N per unit of the coordinates)."""
+        if self.W.shape[0]:  # writes fel
+            coupling(self.W, self.Q4, self.At, self.Ab, self.Ac, self.eta, self.tb_t, self.tb_b, self.tb_c, self.tb_mt,
+                     self.tb_d, self.tb_gt, self.tb_gl, self.tb_ft, self.tb_fb, self.tb_fc, self.fel)
+        else:
+            self.fel[:] = 0.0
+        if self.A1.shape[0]:  # adds to fel
+            strain_force(self.A1, self.D2, self.D3, self.wEA, &self.eta[0], self.s2, self.s3, self.eps, &self.fel[0], self.n)
 
     cdef void _elastic_tangent(self) noexcept nogil:
         """self.Tel = d fel / d eta at the state `_elastic` last evaluated."""
         self.Tel[:, :] = 0.0
-        coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
-                         self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, &self.Tel[0, 0], self.n)
+        if self.W.shape[0]:
+            coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
+                             self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, &self.Tel[0, 0],
+                             self.n)
+        if self.A1.shape[0]:
+            strain_tangent(self.A1, self.D2, self.D3, self.wEA, self.s2, self.s3, self.eps, self.Hs, &self.Tel[0, 0], self.n)
 
     def elastic(self, x):
         """(f, K) at the deformation coordinates x (n,): the nonlinear elastic force of the deformation

@@ -7,7 +7,7 @@ One step loop for every prescribed case: the deformation equations at t_{n+1},
 
 with C = D0 + sum_k omega_k C_k, K = K0 + sum_m c_m K_m, f = sum_m c_m f_m contracted from the
 stacks of MotionEquations, f_tb the torsion-bending force (_torsion_bending.pxd), f_nsd the NSD
-axial force (flexbeam.nonlinear_strain), Phi the nonlinear constraints c q - 1/2 q^T P q
+axial force (_nonlinear_strain.pxd), Phi the nonlinear constraints c q - 1/2 q^T P q
 (flexbeam.constraints.NonlinearConstraints). The Python reference is flexbeam.newton_alpha._run;
 tests/test_prescribed_kernel.py holds the two together, term by term and on whole runs.
 
@@ -39,6 +39,7 @@ from libc.math cimport isfinite, fabs
 from libc.string cimport memcpy, memset
 
 from ._dense cimport lu_factor, lu_solve, lu_solve_transposed
+from ._nonlinear_strain cimport strain_force, strain_tangent
 from ._torsion_bending cimport coupling, coupling_tangent
 
 import numpy as np
@@ -161,53 +162,11 @@ cdef class Stepper:
                     return
         self._coefficients(omega, feat)
 
-    cdef void _strain(self, const double* x, double* force) noexcept nogil:
-        """force += f_nsd(x) = A1^T (w (eps - A1 x)) + D2^T (w eps s2) + D3^T (w eps s3) (the part beyond
-        K0 x of dV_axial/dx, flexbeam.nonlinear_strain); keeps s2, s3, eps for `_strain_tangent`."""
-        cdef int i, k, n = self.n
-        cdef double a, b, l, e, w
-        cdef const double* A1k
-        cdef const double* D2k
-        cdef const double* D3k
-        for k in range(self.nx):
-            A1k, D2k, D3k = &self.A1[k, 0], &self.D2[k, 0], &self.D3[k, 0]
-            l = a = b = 0.0
-            for i in range(n):
-                l += A1k[i] * x[i]
-                a += D2k[i] * x[i]
-                b += D3k[i] * x[i]
-            e = l + 0.5 * (a * a + b * b)
-            self.s2[k], self.s3[k], self.eps[k] = a, b, e
-            w = self.wEA[k]
-            l, a, b = w * (e - l), w * e * a, w * e * b
-            for i in range(n):
-                force[i] += l * A1k[i] + a * D2k[i] + b * D3k[i]
-
-    cdef void _strain_tangent(self, double* T) noexcept nogil:
-        """T (n x n) += d f_nsd / dx at the state `_strain` last evaluated: sum_k w_k [A1_k h_k^T + h_k A1_k^T
-        + h_k h_k^T + eps_k (D2_k D2_k^T + D3_k D3_k^T)], h_k = s2_k D2_k + s3_k D3_k."""
-        cdef int i, j, k, n = self.n
-        cdef double w, we, a, hi
-        cdef double* h
-        cdef const double* A1k
-        cdef const double* D2k
-        cdef const double* D3k
-        for k in range(self.nx):
-            A1k, D2k, D3k, h = &self.A1[k, 0], &self.D2[k, 0], &self.D3[k, 0], &self.H[k, 0]
-            for i in range(n):
-                h[i] = self.s2[k] * D2k[i] + self.s3[k] * D3k[i]
-            w = self.wEA[k]
-            we = w * self.eps[k]
-            for i in range(n):
-                a, hi = w * A1k[i], w * h[i]
-                for j in range(n):
-                    T[i * n + j] += a * h[j] + hi * (A1k[j] + h[j]) + we * (D2k[i] * D2k[j] + D3k[i] * D3k[j])
-
     cdef void _elastic(self, const double* x, double* force) noexcept nogil:
         """force += f_tb(x) + f_nsd(x)."""
         cdef int i
         if self.nx:
-            self._strain(x, force)
+            strain_force(self.A1, self.D2, self.D3, self.wEA, x, self.s2, self.s3, self.eps, force, self.n)
         if self.W.shape[0]:
             if &self.x[0] != x:
                 memcpy(&self.x[0], x, self.n * sizeof(double))
@@ -219,7 +178,7 @@ cdef class Stepper:
     cdef void _elastic_tangent(self, double* T) noexcept nogil:
         """T (n x n) += K_tb + K_nsd at the state `_elastic` last evaluated."""
         if self.nx:
-            self._strain_tangent(T)
+            strain_tangent(self.A1, self.D2, self.D3, self.wEA, self.s2, self.s3, self.eps, self.H, T, self.n)
         if self.W.shape[0]:
             coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
                              self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, T, self.n)

@@ -21,6 +21,7 @@ from ._coupled_kernel import Kernel
 from .equations import SYMMETRIC_PAIRS, MotionEquations
 from .free_base import FreeBase
 from .momenta import Momenta
+from .nonlinear_strain import NonlinearStrain
 from .torsion_bending import TorsionBending
 
 _PAIR_I, _PAIR_J = (np.array(ix) for ix in zip(*SYMMETRIC_PAIRS))
@@ -31,8 +32,8 @@ class CoupledSystem:
     """Base plus beam: equations of the integration coordinates y = (base rotations, A* position, eta).
 
     eqs: the deformation equations in eta; momenta: the tensors of eqs. 9.2-9.3 in eta;
-    base: the free base; coupling: the torsion-bending coupling in eta (its force joins the deformation
-    rows, eq. 9.11), or None. The base rotation coordinates are the components of the accumulated
+    base: the free base; coupling: the torsion-bending coupling in eta, strain: the NSD strain in eta
+    (their forces join the deformation rows, eq. 9.11), or None. The base rotation coordinates are the components of the accumulated
     rotation increments (rad): the attitude R is carried alongside (R_{n+1} = R_n exp(skew(delta))).
     """
 
@@ -41,6 +42,7 @@ class CoupledSystem:
     base: FreeBase
     load_arms: tuple = ()  # per beam load: (resultant per unit value (1 or L), arm0 (3,) m, armB (3, n)): the arm about A*
     coupling: TorsionBending | None = None
+    strain: NonlinearStrain | None = None
 
     @property
     def rot(self) -> np.ndarray:
@@ -73,11 +75,14 @@ class CoupledSystem:
         tb = self.coupling
         coupling = (np.zeros((0, 0, 0)), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n))) \
             if tb is None else (tb.W, tb.Q, tb.At, tb.Ab, tb.Ac)
+        ns = self.strain
+        strain = (np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)) if ns is None else \
+            (ns.A1, ns.D2, ns.D3, ns.wEA)
         return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
                       c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float),
                       c([load.axis - 1 for load in loads], dtype=np.int_), c([load.frame == "inertial" for load in loads], dtype=np.int_),
                       c([load.kind == "tip_torque" for load in loads], dtype=np.int_), c(total, dtype=float), c(arm0), c(armB),
-                      *(c(a, dtype=float) for a in coupling))
+                      *(c(a, dtype=float) for a in coupling + strain))
 
     def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
         """The load values at the times t, (nt, 12 + nl): force (base axes, inertial axes), torque (base, inertial),

@@ -55,6 +55,12 @@ class NonlinearStrain:
         """K_axial = int EA u1'^T u1' (n, n), N/m: the part already in K0, formed once."""
         return (self.A1.T * self.wEA) @ self.A1
 
+    def energy(self, q: np.ndarray) -> np.ndarray:
+        """V_axial - 1/2 q^T K_axial q (J) per row of q (nt, n): the part of the axial strain energy beyond K0's."""
+        lin = q @ self.A1.T
+        eps = lin + 0.5 * ((q @ self.D2.T) ** 2 + (q @ self.D3.T) ** 2)
+        return 0.5 * (self.wEA * (eps**2 - lin**2)).sum(axis=1)
+
     def force(self, q: np.ndarray) -> np.ndarray:
         """f_nl: the axial elastic force beyond K0 q (N, generalized)."""
         return self._evaluate(q, tangent=False)[0]

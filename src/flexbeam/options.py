@@ -96,10 +96,9 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
     if tip_body and options.natural_conditions == "constrained":
         p.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
                  "force conditions non-zero, which the constrained conditions would impose as zero")
-    if free_base:
-        if options.tip_held or formulation == "nsd":
-            p.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
-                     "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
+    if free_base and options.tip_held and FORMULATIONS[formulation].nonlinear_tip_u1:
+        p.append(f"a free base with a tip held to the base (ends.tip = {options.tip!r}: the nonlinear constraint u1(L) = 0 "
+                 f"of model.formulation = {formulation!r}) is not available in this version; expected ends.tip = 'free'")
     if p:
         raise ModelError(p)
     return replace(options, torsion_bending=torsion_bending)

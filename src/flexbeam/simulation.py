@@ -220,13 +220,13 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     d0 = np.concatenate([np.zeros(nb), eta0[keep]])
     v0 = np.concatenate([v_base, np.zeros(len(keep))])
     L = model.beam.length
-    scale, tip_eta = _observe_scale(model), model.tip.map(Z)
+    scale, stations = _observe_scale(model), [s.map(Z) for s in model.observed]
 
     def observe_base(d):  # base rotation increments times L and A* position (m)
         return np.column_stack([L * d[:, :nr], d[:, nr:nb]])
 
-    def observe(d):  # and the tip outputs (m)
-        return np.column_stack([tip_eta.deformation(d[:, nb:]) * scale, observe_base(d)])
+    def observe(d):  # and the outputs of the observed stations (m): the tip, and the midspan of a held tip
+        return np.column_stack([s.deformation(d[:, nb:]) * scale for s in stations] + [observe_base(d)])
 
     sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), settings if settings.observe else replace(settings, observe=observe))
     wall = time.perf_counter() - start
@@ -253,20 +253,22 @@ def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledS
     eta0: the initial deformation in the integration coordinates (it may excite coordinates).
     """
     momenta = model.base_momenta()
-    keep = excited_coordinates(model.equations, momenta, model.motion, eta0)
+    strain = None if model.strain is None else model.strain.map(model.transform)
+    seed = np.abs(eta0) + (0.0 if strain is None else strain.coupled)  # the NSD strain drives the stretch from the bending
+    keep = excited_coordinates(model.equations, momenta, model.motion, seed)
     coupling = None if model.torsion_bending is None else model.torsion_bending.map(model.transform)
     if coupling is not None:  # it drives the third of twist, u2, u3 from two that move; with fewer it vanishes
         extra = coupling.driven(np.isin(np.arange(len(eta0)), keep))
         if extra.any():
-            keep = excited_coordinates(model.equations, momenta, model.motion, np.abs(eta0) + extra)
+            keep = excited_coordinates(model.equations, momenta, model.motion, seed + extra)
         else:
             coupling = None
     arms = load_arms(model)
 
-    def system(k, coupled):
+    def system(k, flexible):
+        part = lambda term: term.select(k) if flexible and term is not None else None  # noqa: E731
         return CoupledSystem(model.equations.select(k), momenta.select(k), model.motion,
-                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms),
-                             coupling.select(k) if coupled and coupling is not None else None)
+                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms), part(coupling), part(strain))
 
     return system(keep, True), system(keep[:0], False), keep
 
@@ -302,8 +304,8 @@ def base_history(model: Model, system: CoupledSystem, Z, d, v, R) -> dict:
     in eta (fewer coordinates than q).
     omega (nt, 3): angular velocity of A, A components; position (nt, 3): A* in N; angle (nt, 3):
     the accumulated angle of a single free rotation, or the rotation vector of the attitude when all
-    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (with the coupling's V3 + V4) + the potential
-    of gravity (J); angular_momentum (nt, 3):
+    three are free (rad); attitude (nt, 3, 3); energy (nt,): T2 + V (with the coupling's V3 + V4, NSD's quartic
+    axial energy) + the potential of gravity (J); angular_momentum (nt, 3):
     N components, kg m^2/s, about the system mass centre when a translation is free, else about A*
     (held fixed); linear_momentum (nt, 3): N components, kg m/s.
     """
@@ -329,6 +331,8 @@ def base_history(model: Model, system: CoupledSystem, Z, d, v, R) -> dict:
     energy = m.kinetic_energy(eta, eta_dot, omega, V, Z.T @ model.mass @ Z) + 0.5 * ((eta @ (Z.T @ I.stiffness @ Z)) * eta).sum(axis=1)
     if system.coupling is not None:  # the cubic and quartic strain energy V3 + V4 (docs/derivation.md 13)
         energy = energy + system.coupling.energy(eta)
+    if system.strain is not None:  # NSD's axial strain energy beyond its quadratic part (eq. 10.2)
+        energy = energy + system.strain.energy(eta)
     g = np.asarray(model.motion.gravity, float)  # potential of gravity: -g . (m r_A* + R S)
     energy = energy - (m.mass * position + np.einsum("tij,tj->ti", R, S)) @ g
     return {"omega": omega, "position": position, "angle": angle, "attitude": R, "energy": energy,
