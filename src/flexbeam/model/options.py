@@ -31,7 +31,7 @@ class ModelOptions:
     how the constraints are solved (Baumgarte's alpha and beta in 1/s).
 
     torsion_bending "auto": "second_order" for AIGC in prescribed motion with a twist family, else
-    "linear" (docs/derivation.md section 13).
+    "linear" (docs/derivation.md section 13); a free base takes "second_order" when asked.
     """
 
     root: str = "clamped"
@@ -81,14 +81,13 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
     if not ok:
         raise ModelError(p)
     formulation = options.formulation
-    available = formulation != "linear" and torsion > 0 and not free_base
+    available = formulation != "linear" and torsion > 0
     torsion_bending = options.torsion_bending
     if torsion_bending == "auto":
-        torsion_bending = "second_order" if available and formulation == "aigc" else "linear"
+        torsion_bending = "second_order" if available and formulation == "aigc" and not free_base else "linear"
     elif torsion_bending == "second_order" and not available:
         why = ("model.formulation = 'linear' has linear kinematics" if formulation == "linear" else
-               "modes.torsion = 0 switches the twist off" if not torsion else
-               "a free base does not have it in this version")
+               "modes.torsion = 0 switches the twist off")
         p.append(f"model.torsion_bending = 'second_order' is not available here ({why}); expected 'linear'")
     if options.tip_held and axial < 1:
         p.append(f"ends.tip = {options.tip!r} restrains u1(L), which needs the stretch: modes.axial must be >= 1, got 0")
@@ -97,10 +96,9 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
     if tip_body and options.natural_conditions == "constrained":
         p.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
                  "force conditions non-zero, which the constrained conditions would impose as zero")
-    if free_base:
-        if options.tip_held or formulation == "nsd":
-            p.append("a free base with nonlinear terms (a tip held to the base, or model.formulation = 'nsd') is not "
-                     "available in this version; expected ends.tip = 'free' and a formulation other than 'nsd'")
+    if free_base and options.tip_held and FORMULATIONS[formulation].nonlinear_tip_u1:
+        p.append(f"a free base with a tip held to the base (ends.tip = {options.tip!r}: the nonlinear constraint u1(L) = 0 "
+                 f"of model.formulation = {formulation!r}) is not available in this version; expected ends.tip = 'free'")
     if p:
         raise ModelError(p)
     return replace(options, torsion_bending=torsion_bending)
