@@ -90,6 +90,19 @@ def section(I3=I3_DEFAULT):
     return EI2, E * I3, (RHO_VOL * (I2 + I3), RHO_VOL * I2, RHO_VOL * I3)
 
 
+def beam_section(exu, I3=I3_DEFAULT, shearFactor=10.0):
+    """The channel's exu.BeamSection for the geometrically exact beam: stiffness diag(EA, k GA, k GA, G K',
+    EI2, EI3) with the shear stiffened by shearFactor k (a shear-rigid beam), the section's rotatory
+    inertia per length and its mass per length."""
+    EI2_, EI3_, (J11, J22, J33) = section(I3)
+    sec = exu.BeamSection()
+    GA = G * AREA
+    sec.stiffnessMatrix = np.diag([EA, shearFactor * GA, shearFactor * GA, GK, EI2_, EI3_])
+    sec.inertia = np.diag([J11, J22, J33])
+    sec.massPerLength = RHOA
+    return sec
+
+
 def add_section_args(ap):
     """--iso (I3 = I2: the bending-bending-torsion coupling E (I3 - I2) u2'' u3'' vanishes) or --I3 VALUE."""
     g = ap.add_mutually_exclusive_group()

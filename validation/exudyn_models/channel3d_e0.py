@@ -22,17 +22,12 @@ from channel3d_common import *
 
 def run(nel=256, h=2e-3, rho=0.9, tEnd=T_END, shearFactor=10., abstol=1e-4, reltol=1e-6, verbose=False,
         I3=I3_DEFAULT):
-    EI2, EI3, (J11, J22, J33) = section(I3)
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     o0, R0 = base_frame(0.)
     nBase, _ = add_prescribed_base(mbs)
 
-    sec = exu.BeamSection()
-    GA = G * AREA
-    sec.stiffnessMatrix = np.diag([EA, shearFactor * GA, shearFactor * GA, GK, EI2, EI3])
-    sec.inertia = np.diag([J11, J22, J33])
-    sec.massPerLength = RHOA
+    sec = beam_section(exu, I3, shearFactor)
     lel = L / nel
     nodes = []
     for i in range(nel + 1):

@@ -30,7 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np
 import exudyn as exu
 from exudyn.itemInterface import *
-from channel3d_common import AREA, EA, G, GK, L, RHOA, REFDIR, section
+from channel3d_common import L, REFDIR, beam_section
 from reference_io import alpha_settings, compare, summary
 
 MASS, INERTIA = 5.0, (1.0, 1.5, 2.0)     # kg, kg m^2 (principal, about A*, base axes)
@@ -41,17 +41,12 @@ NAMES = ['tip_u1', 'tip_u2', 'tip_u3', 'tip_theta1', 'omega1', 'omega2', 'omega3
 
 
 def run(nel=128, h=5e-4, rho=0.9, tEnd=T_END, abstol=1e-4, reltol=1e-6, shearFactor=10.0, verbose=False):
-    EI2, EI3, (J11, J22, J33) = section()
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     nBase = mbs.AddNode(NodeRigidBodyEP(referenceCoordinates=[0, 0, 0, 1., 0, 0, 0]))
     oBase = mbs.AddObject(ObjectRigidBody(nodeNumber=nBase, physicsMass=MASS,
                                           physicsInertia=list(INERTIA) + [0, 0, 0]))
-    sec = exu.BeamSection()
-    GA = G * AREA
-    sec.stiffnessMatrix = np.diag([EA, shearFactor * GA, shearFactor * GA, GK, EI2, EI3])
-    sec.inertia = np.diag([J11, J22, J33])
-    sec.massPerLength = RHOA
+    sec = beam_section(exu, shearFactor=shearFactor)
     lel = L / nel
     nodes = [mbs.AddNode(NodeRigidBodyEP(referenceCoordinates=list(ROOT + [i * lel, 0, 0]) + [1., 0, 0, 0]))
              for i in range(nel + 1)]
