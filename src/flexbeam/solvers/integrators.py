@@ -30,6 +30,7 @@ import numpy as np
 from ._prescribed_kernel import Stepper
 from ..terms.constraints import NonlinearConstraints
 from ..terms.equations import MotionEquations
+from .layout import equation_arrays, term_arrays
 from ..model.motion import PrescribedMotion
 from ..terms.nonlinear_strain import NonlinearStrain
 from .step_control import Segment, Settings, Solution, alpha_parameters, step_doubling
@@ -46,13 +47,9 @@ def prescribed_stepper(eqs: MotionEquations, rho_inf: float, constraint: Nonline
     """The compiled Arnold-Bruls step loop (`_prescribed_kernel.Stepper`) of these equations and terms,
     all in the integration coordinates; baumgarte: (alpha, beta) in 1/s for Baumgarte's constraint
     row, None for the index-3 row."""
-    n = eqs.size
-    c, P = (np.zeros((0, n)), np.zeros((0, n, n))) if constraint is None else (constraint.c, constraint.P)
-    nsd = (np.zeros((0, n)),) * 3 + (np.zeros(0),) if strain is None else (strain.A1, strain.D2, strain.D3, strain.wEA)
-    tb = ((np.zeros((0, 0, 0)),) + (np.zeros((0, 0)),) * 4 if coupling is None
-          else (coupling.W, coupling.Q, coupling.At, coupling.Ab, coupling.Ac))
-    return Stepper(eqs.mass, eqs.damping0, eqs.damping, eqs.stiffness0, eqs.stiffness, eqs.forcing, c, P, *nsd, *tb,
-                   *alpha_parameters(rho_inf), baumgarte, PRESCRIBED_TOL, PRESCRIBED_MAX)
+    am, af, gamma, beta = alpha_parameters(rho_inf)
+    return Stepper(**equation_arrays(eqs), **term_arrays(eqs.size, constraint, strain, coupling), am=am, af=af,
+                   gamma=gamma, beta=beta, baumgarte=baumgarte, tol=PRESCRIBED_TOL, max_iterations=PRESCRIBED_MAX)
 
 
 def step_motion(motion: PrescribedMotion, grid: np.ndarray) -> dict:

@@ -1,0 +1,34 @@
+"""The named layout of the arrays that the compiled step loops take (both kernels use these names).
+
+A term is handed to a kernel as its arrays under these keyword names; an absent term as empty
+arrays of the right rank, so that a kernel has one signature whatever the model holds:
+
+* equations (terms/equations.py `MotionEquations`): M, D0, Cs, K0, Ks, Fs;
+* nonlinear constraints (terms/constraints.py `NonlinearConstraints`): c (m, n), P (m, n, n);
+* NSD strain (terms/nonlinear_strain.py `NonlinearStrain`): A1, D2, D3 (nx, n), wEA (nx,);
+* torsion-bending coupling (terms/torsion_bending.py `TorsionBending`): W (nt, nl, nl), Q4, At, Ab, Ac.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..terms.constraints import NonlinearConstraints
+from ..terms.equations import MotionEquations
+from ..terms.nonlinear_strain import NonlinearStrain
+from ..terms.torsion_bending import TorsionBending
+
+
+def equation_arrays(eqs: MotionEquations) -> dict:
+    """The deformation equations' stacks, by the kernels' names."""
+    return dict(M=eqs.mass, D0=eqs.damping0, Cs=eqs.damping, K0=eqs.stiffness0, Ks=eqs.stiffness, Fs=eqs.forcing)
+
+
+def term_arrays(n: int, constraint: NonlinearConstraints | None = None, strain: NonlinearStrain | None = None,
+                coupling: TorsionBending | None = None) -> dict:
+    """The nonlinear terms' arrays in n integration coordinates, by the kernels' names (empty where absent)."""
+    out = dict(c=np.zeros((0, n)), P=np.zeros((0, n, n))) if constraint is None else dict(c=constraint.c, P=constraint.P)
+    out |= (dict(A1=np.zeros((0, n)), D2=np.zeros((0, n)), D3=np.zeros((0, n)), wEA=np.zeros(0)) if strain is None
+            else dict(A1=strain.A1, D2=strain.D2, D3=strain.D3, wEA=strain.wEA))
+    out |= (dict(W=np.zeros((0, 0, 0)), Q4=np.zeros((0, 0)), At=np.zeros((0, 0)), Ab=np.zeros((0, 0)), Ac=np.zeros((0, 0)))
+            if coupling is None else dict(W=coupling.W, Q4=coupling.Q, At=coupling.At, Ab=coupling.Ab, Ac=coupling.Ac))
+    return out
