@@ -8,7 +8,7 @@ One step loop for every prescribed case: the deformation equations at t_{n+1},
 with C = D0 + sum_k omega_k C_k, K = K0 + sum_m c_m K_m, f = sum_m c_m f_m contracted from the
 stacks of MotionEquations, f_tb the torsion-bending force (_torsion_bending.pxd), f_nsd the NSD
 axial force (_nonlinear_strain.pxd), Phi the nonlinear constraints c q - 1/2 q^T P q
-(flexbeam.terms.constraints.NonlinearConstraints). The Python reference is flexbeam.solvers.newton_alpha._run;
+(flexbeam.terms.constraints.NonlinearConstraints; compiled in _constraints.pxd, shared with the free base's loop). The Python reference is flexbeam.solvers.newton_alpha._run;
 tests/test_prescribed_kernel.py holds the two together, term by term and on whole runs.
 
 Per step, from (d, v, a, z, lam) at t_n: bd = d + h v + h^2 (1/2 - beta) a, bv = v + h (1 - gamma) a,
@@ -38,6 +38,7 @@ matrix is factored by lu_factor and solved by lu_solve_transposed.
 from libc.math cimport isfinite, fabs
 from libc.string cimport memcpy, memset
 
+from ._constraints cimport border, curvature, gradient, product, tension
 from ._dense cimport lu_factor, lu_solve, lu_solve_transposed
 from ._nonlinear_strain cimport strain_force, strain_tangent
 from ._torsion_bending cimport coupling, coupling_tangent
@@ -183,36 +184,12 @@ cdef class Stepper:
             coupling_tangent(self.W, self.Q4, self.At, self.Ab, self.Ac, self.tb_t, self.tb_b, self.tb_c, self.tb_gt,
                              self.tb_gl, 1.0, self.Xtt, self.Xll, self.Xtb, self.Xtc, self.Xbc, self.G3, T, self.n)
 
-    cdef void _gradient(self, const double* x, double* phi) noexcept nogil:
-        """Gm = G(x) = c - P x (m, n) and phi = Phi(x) = c x - 1/2 x^T P x (m,)."""
-        cdef int i, l
-        cdef double w
-        cdef double* px = &self.px[0]
-        for l in range(self.m):
-            self._product(l, x, px)
-            w = 0.0
-            for i in range(self.n):
-                self.Gm[l, i] = self.c[l, i] - px[i]
-                w += (self.c[l, i] - 0.5 * px[i]) * x[i]
-            phi[l] = w
-
-    cdef inline void _product(self, int l, const double* x, double* out) noexcept nogil:
-        """out = P_l x (P_l symmetric: summed by rows, vectorisable)."""
-        cdef int i, j, n = self.n
-        cdef const double* row
-        memset(out, 0, n * sizeof(double))
-        for j in range(n):
-            row = &self.P[l, j, 0]
-            for i in range(n):
-                out[i] += row[i] * x[j]
-
     # ---- accelerations from the equations ----------------------------------------------------
 
     cdef int _accelerations(self, const double* d, const double* v, double* z, double* lam) noexcept nogil:
         """(z, lam) of M z + C v + K d - f + f_tb + f_nsd + G^T lam = 0, G z = v^T P v (Phi'' = 0), with
         the coefficients in C, K, f. Returns 0, or the failed pivot of the augmented matrix."""
         cdef int i, j, l, n = self.n, N = self.N, info
-        cdef double w
         cdef double* A = &self.A2[0]
         cdef double* b = &self.work[0]
         for i in range(n):
@@ -227,18 +204,10 @@ cdef class Stepper:
         for i in range(n):
             b[i] -= self.r[i]
         if self.m:
-            self._gradient(d, &self.phi[0])
+            gradient(self.c, self.P, d, self.Gm, &self.phi[0], &self.px[0], n)
+            border(self.Gm, A, N, 0, n, n)
         for l in range(self.m):
-            self._product(l, v, &self.px[0])
-            w = 0.0
-            for i in range(n):
-                w += v[i] * self.px[i]
-            b[n + l] = w
-            for i in range(n):
-                A[(n + l) * N + i] = self.Gm[l, i]
-                A[i * N + n + l] = self.Gm[l, i]
-            for j in range(self.m):
-                A[(n + l) * N + n + j] = 0.0
+            b[n + l] = curvature(self.P, l, v, &self.px[0], n)
         info = lu_factor(A, N, &self.piv2[0])
         if info:
             return info
@@ -272,7 +241,7 @@ cdef class Stepper:
         """(Phi(x) (m,) m, G(x) (m, n))."""
         phi = np.zeros(self.m)
         cdef double[::1] pv = phi
-        self._gradient(&x[0], &pv[0])
+        gradient(self.c, self.P, &x[0], self.Gm, &pv[0], &self.px[0], self.n)
         return phi, np.array(self.Gm)
 
     # ---- the step loop -------------------------------------------------------------------------
@@ -292,14 +261,10 @@ cdef class Stepper:
         cdef double* J = &self.J[0]
         cdef double* T = &self.T[0, 0]
         cdef double* px = &self.px[0]
-        cdef const double* Pl
         memset(T, 0, n * n * sizeof(double))
         if self.nonlinear:
             self._elastic_tangent(T)  # symmetric, as -lam . P
-            for l in range(self.m):
-                Pl = &self.P[l, 0, 0]
-                for i in range(n * n):
-                    T[i] -= ln[l] * Pl[i]
+            tension(self.P, ln, 1.0, T, n, n)
         for j in range(n):
             for i in range(n):
                 J[j * N + i] = self.St[j, i] + bh * T[j * n + i]
@@ -307,7 +272,7 @@ cdef class Stepper:
             if self.baumgarte:  # d/dz of G z - xd^T P xd + 2 alpha G xd + beta^2 Phi, x and xd depending on z
                 for i in range(n):
                     self.work[i] = bh * zn[i] + (2.0 * gh + 2.0 * ab * bh) * xd[i]
-                self._product(l, &self.work[0], px)
+                product(self.P, l, &self.work[0], px, n)
             for i in range(n):
                 J[(n + l) * N + i] = self.Gm[l, i]
                 if self.baumgarte:
@@ -384,12 +349,12 @@ cdef class Stepper:
             xd[i] = self.bv[i] + self.gamma * h * anew
         self._elastic(x, r)
         if self.m:
-            self._gradient(x, &self.phi[0])
+            gradient(self.c, self.P, x, self.Gm, &self.phi[0], px, n)
         for l in range(self.m):
             for i in range(n):
                 r[i] += self.Gm[l, i] * ln[l]
             if self.baumgarte:  # G z - xd^T P xd + 2 alpha G xd + beta^2 Phi
-                self._product(l, xd, px)
+                product(self.P, l, xd, px, n)
                 w = 0.0
                 for i in range(n):
                     w += self.Gm[l, i] * (zn[i] + 2.0 * ab * xd[i]) - xd[i] * px[i]
