@@ -77,8 +77,8 @@ def test_every_cell_runs_with_its_terms_or_is_refused(free, formulation, tip):
 def test_what_is_refused():
     """The refusals are the documented ones (docs/scenarios.md), for the API as for a scenario file."""
     none = frozenset()
-    with pytest.raises(ModelError, match="a free base with a tip held to the base"):
-        _build(True, "aigc", "clamped", none)
+    with pytest.raises(ModelError, match="a free base with a tip held to the base .* by elimination"):
+        Model.build(BEAM, BASIS, _cell(True, none), tip="clamped", constraint_method="baumgarte")
     with pytest.raises(ModelError, match="model.formulation = 'linear' has linear kinematics"):
         _build(False, "linear", "free", frozenset({"torsion_bending"}))
     with pytest.raises(ModelError, match="tip_body needs ends.tip = 'free'"):

@@ -12,44 +12,54 @@ from flexbeam.frontend.scenario import load, parse
 from flexbeam.simulation import free_system
 
 
-def march(system, grid, d0, v0, R0, z, a, init):
-    """kernel.march over `grid` from (d0, v0, R0) with the accelerations z, a (in/out); returns (d, v, R)."""
+def march(system, grid, d0, v0, R0, z, a, lam, init):
+    """kernel.march over `grid` from (d0, v0, R0) with the accelerations z, a and multipliers lam (in/out);
+    returns (d, v, R)."""
     nn, n = len(grid), system.size
     d, v, R = np.zeros((nn, n)), np.zeros((nn, n)), np.zeros((nn, 3, 3))
     d[0], v[0], R[0] = d0, v0, R0
     restart = np.isin(grid, system.base.breakpoints).astype(np.int8)
     done, code = system.kernel.march(np.diff(grid), system.load_table(grid, left=True), system.load_table(grid, left=False),
-                                     restart, *alpha_parameters(0.8), NEWTON_TOL, NEWTON_MAX, d, v, R, z, a, init)
+                                     restart, *alpha_parameters(0.8), NEWTON_TOL, NEWTON_MAX, d, v, R, z, a, lam, init)
     assert (done, code) == (nn - 1, 0)
     return d, v, R
 
 
-@pytest.mark.parametrize("motion", [{}, {"free_dofs": ["rx", "ry", "rz", "x", "y"], "initial_angular_velocity": [0.02, -0.01, 0.05]}])
-def test_march_resumed_in_chunks_gives_the_nodes_of_one_call(motion):
-    """First half of the grid, then the second resumed from the returned z, a and the last node's d, v, R:
-    the nodes of one call (the satellite, and a variant with three rotations and two translations)."""
+@pytest.mark.parametrize("motion,tip", [({}, "free"), ({"free_dofs": ["rx", "ry", "rz", "x", "y"], "initial_angular_velocity": [0.02, -0.01, 0.05]}, "free"),
+                                       ({"free_dofs": ["rx", "ry", "rz", "x", "y"], "initial_angular_velocity": [0.02, -0.01, 0.05]}, "pinned")])
+def test_march_resumed_in_chunks_gives_the_nodes_of_one_call(motion, tip):
+    """First half of the grid, then the second resumed from the returned z, a (and lam) and the last node's
+    d, v, R: the nodes of one call (the satellite, a variant with three rotations and two translations, and
+    that variant with the tip pinned: the multiplier of u1(L) = 0 is state)."""
     raw, _ = load("satellite")
     raw = copy.deepcopy(raw)
     raw["motion"].update(motion)
+    raw["ends"]["tip"] = tip
     raw["simulation"]["t_end"] = 20.0
     model = parse(raw).model
     system, _, _ = free_system(model, np.zeros(model.equations.size))
-    n, nr = system.size, len(system.rot)
+    n, nr, m = system.size, len(system.rot), system.multipliers
     grid = np.unique(np.concatenate(list(grid_chunks(20.0, 0.25, system.base.breakpoints))))  # the pulse ends at 5 s, inside the first chunk
     d0, v0 = np.zeros(n), np.zeros(n)
     v0[:nr] = np.asarray(model.motion.initial_angular_velocity)[system.rot]
-    d, v, R = march(system, grid, d0, v0, np.eye(3), np.zeros(n), np.zeros(n), True)
-    m = len(grid) // 2
-    z, a = np.zeros(n), np.zeros(n)
-    d1, v1, R1 = march(system, grid[: m + 1], d0, v0, np.eye(3), z, a, True)
-    d2, v2, R2 = march(system, grid[m:], d1[-1], v1[-1], R1[-1], z, a, False)
+    d, v, R = march(system, grid, d0, v0, np.eye(3), np.zeros(n), np.zeros(n), np.zeros(m), True)
+    half = len(grid) // 2
+    z, a, lam = np.zeros(n), np.zeros(n), np.zeros(m)
+    d1, v1, R1 = march(system, grid[: half + 1], d0, v0, np.eye(3), z, a, lam, True)
+    middle = z.copy(), a.copy(), lam.copy()
+    d2, v2, R2 = march(system, grid[half:], d1[-1], v1[-1], R1[-1], z, a, lam, False)
     scale = np.abs(d).max(axis=0) + 1e-300
     np.testing.assert_allclose(np.vstack([d1, d2[1:]]) / scale, d / scale, rtol=0, atol=1e-12)
     np.testing.assert_allclose(np.vstack([v1, v2[1:]]), v, rtol=1e-12, atol=1e-12 * np.abs(v).max())
     np.testing.assert_allclose(np.vstack([R1, R2[1:]]), R, rtol=0, atol=1e-12)
-    # without the returned accelerations the second chunk starts differently (z, a are state)
-    d3, _, _ = march(system, grid[m:], d1[-1], v1[-1], R1[-1], np.zeros(n), np.zeros(n), False)
-    assert np.abs(d3[1:] - d[m + 1:]).max() > 1e-9 * np.abs(d).max()
+    # without the returned accelerations the second chunk starts differently (z, a are state); the multipliers
+    # are the Newton iteration's starting point only (lam_n does not enter the step): the same to its tolerance
+    for k in range(3 if m else 2):
+        start = [x.copy() for x in middle]
+        start[k][:] = 0.0
+        d3, _, _ = march(system, grid[half:], d1[-1], v1[-1], R1[-1], *start, False)
+        change = np.abs(d3[1:] - d[half + 1:]).max() / np.abs(d).max()
+        assert change < 1e-9 if k == 2 else change > 1e-9
 
 
 def test_march_refuses_accelerations_of_the_wrong_length():
@@ -57,4 +67,4 @@ def test_march_refuses_accelerations_of_the_wrong_length():
     system, _, _ = free_system(model, np.zeros(model.equations.size))
     with pytest.raises(ValueError, match="length"):
         march(system, np.linspace(0.0, 1.0, 3), np.zeros(system.size), np.zeros(system.size), np.eye(3),
-              np.zeros(system.size + 1), np.zeros(system.size), True)
+              np.zeros(system.size + 1), np.zeros(system.size), np.zeros(0), True)

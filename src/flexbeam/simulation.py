@@ -212,6 +212,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     start = time.perf_counter()
     q0 = model.static_shape(*base.initial_tip_displacement) + model.modal_deflection(base.initial_mode_amplitudes)
     eta0 = np.linalg.lstsq(model.transform, q0, rcond=None)[0]
+    if model.nonlinear_constraints is not None:  # a deflected held beam: shortened to u1(L) = 0 (eta0' = 0 keeps Phi' = 0)
+        eta0 = model.nonlinear_constraints.map(model.transform).project(eta0)
     system, rigid, keep = free_system(model, eta0)
     Z = model.transform[:, keep]
     nb, nr = system.base_size, len(system.rot)
@@ -228,7 +230,10 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     def observe(d):  # and the outputs of the observed stations (m): the tip, and the midspan of a held tip
         return np.column_stack([s.deformation(d[:, nb:]) * scale for s in stations] + [observe_base(d)])
 
-    sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), settings if settings.observe else replace(settings, observe=observe))
+    flexible = settings if settings.observe else replace(settings, observe=observe)
+    if model.nonlinear_constraints is not None:  # a nonlinear problem: two successive estimates (section 10)
+        flexible = replace(flexible, confirm=True)
+    sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), flexible)
     wall = time.perf_counter() - start
     rigid_sol = coupled_alpha(rigid, t_out, d0[:nb], v_base, np.eye(3), replace(settings, observe=observe_base))
     q, q_dot = sol.d[:, nb:] @ Z.T, sol.v[:, nb:] @ Z.T
@@ -254,7 +259,10 @@ def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledS
     """
     momenta = model.base_momenta()
     strain = None if model.strain is None else model.strain.map(model.transform)
+    constraint = None if model.nonlinear_constraints is None else model.nonlinear_constraints.map(model.transform)
     seed = np.abs(eta0) + (0.0 if strain is None else strain.coupled)  # the NSD strain drives the stretch from the bending
+    if constraint is not None:  # u1(L) = 0 drives the stretch from the bending
+        seed = seed + np.abs(constraint.c).sum(axis=0)
     keep = excited_coordinates(model.equations, momenta, model.motion, seed)
     coupling = None if model.torsion_bending is None else model.torsion_bending.map(model.transform)
     if coupling is not None:  # it drives the third of twist, u2, u3 from two that move; with fewer it vanishes
@@ -268,7 +276,8 @@ def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledS
     def system(k, flexible):
         part = lambda term: term.select(k) if flexible and term is not None else None  # noqa: E731
         return CoupledSystem(model.equations.select(k), momenta.select(k), model.motion,
-                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms), part(coupling), part(strain))
+                             tuple((r, a0, aB[:, k]) for r, a0, aB in arms), part(coupling), part(strain),
+                             part(constraint))
 
     return system(keep, True), system(keep[:0], False), keep
 

@@ -77,8 +77,8 @@ class FreeBase:
     free_dofs: subset of DOFS; loads: BaseLoad; initial_angular_velocity: rad/s, base axes;
     initial_velocity: m/s of A*, inertial axes; initial_tip_displacement: (u2, u3) of the tip, m, base
     axes, given by the static shape under a tip force (the beam starts at rest in it);
-    initial_mode_amplitudes: amplitudes of the natural modes at rest (m or rad at the tip, see
-    Model.modal_deflection), added to it; gravity: m/s^2, inertial components; base_equations: "linear" (momenta to first degree
+    initial_mode_amplitudes: amplitudes of the natural modes at rest (m or rad at the tip, at the
+    midspan for a held tip, see Model.modal_deflection), added to it (a held tip: then shortened to u1(L) = 0); gravity: m/s^2, inertial components; base_equations: "linear" (momenta to first degree
     in the deformation, the seed's equations) or "quadratic" (to second degree: conservative).
     """
 

@@ -205,8 +205,10 @@ class Model:
     def modal_deflection(self, amplitudes) -> np.ndarray:
         """q of a sum of natural modes at rest (ascending frequency), amplitudes[k] times mode k.
 
-        Each mode is scaled so that the largest in magnitude of its tip values s, u2, u3 (m) and
-        theta1 (rad) is +1: an amplitude is the mode's tip displacement (or twist).
+        Each mode is scaled so that the largest in magnitude of its values s, u2, u3 (m) and theta1
+        (rad) at the observed stations (the tip; and the midspan when the tip is held) is +1: an
+        amplitude is the mode's tip displacement (or twist), or its midspan one for a held tip.
+        Raises ValueError for a mode that does not move those stations (antisymmetric, of a held tip).
         """
         amplitudes = np.asarray(amplitudes, float)
         if not amplitudes.size:
@@ -216,8 +218,12 @@ class Model:
             raise ValueError(f"{len(amplitudes)} mode amplitudes given, the model has {Z.shape[1]} modes")
         _, phi = eigh(Z.T @ self.integrals.stiffness @ Z, Z.T @ self.mass @ Z)
         shapes = Z @ phi[:, : len(amplitudes)]
-        tip = np.stack([self.tip.S, self.tip.U2, self.tip.U3, self.tip.T]) @ shapes
-        largest = tip[np.abs(tip).argmax(axis=0), np.arange(tip.shape[1])]
+        at = np.concatenate([np.stack([s.S, s.U2, s.U3, s.T]) for s in self.observed]) @ shapes
+        largest = at[np.abs(at).argmax(axis=0), np.arange(at.shape[1])]
+        still = np.abs(largest) <= 1e-9 * np.abs(at).max()
+        if still.any():
+            raise ValueError(f"natural mode(s) {list(np.flatnonzero(still))} do not move the tip"
+                             f"{' or the midspan' if self.tip_held else ''}: they have no amplitude to give")
         return shapes @ (amplitudes / largest)
 
     def station(self, x: float) -> Station:

@@ -96,9 +96,10 @@ def resolve(options: ModelOptions, axial: int, torsion: int, free_base: bool, ti
     if tip_body and options.natural_conditions == "constrained":
         p.append("tip_body needs ends.natural_conditions = 'natural': the body's inertia makes the free-end "
                  "force conditions non-zero, which the constrained conditions would impose as zero")
-    if free_base and options.tip_held and FORMULATIONS[formulation].nonlinear_tip_u1:
+    if free_base and options.tip_held and FORMULATIONS[formulation].nonlinear_tip_u1 and options.constraint_method == "baumgarte":
         p.append(f"a free base with a tip held to the base (ends.tip = {options.tip!r}: the nonlinear constraint u1(L) = 0 "
-                 f"of model.formulation = {formulation!r}) is not available in this version; expected ends.tip = 'free'")
+                 f"of model.formulation = {formulation!r}) holds it by elimination (the index-3 row) only in this version; "
+                 "expected simulation.constraints = 'elimination'")
     if p:
         raise ModelError(p)
     return replace(options, torsion_bending=torsion_bending)

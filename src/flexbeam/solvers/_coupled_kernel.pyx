@@ -5,11 +5,14 @@
 tensors; the deformation rows with the torsion-bending force of _torsion_bending.pxd and the NSD
 axial force of _nonlinear_strain.pxd, eq. 9.11), and
 `Kernel.march` takes the Arnold-Bruls
-generalized-alpha steps with a Newton iteration per step. Matrices are stored row-major and
+generalized-alpha steps with a Newton iteration per step, on (z, lam) with the nonlinear constraint
+of a held tip (u1(L) = 0, _constraints.pxd: G^T lam in the deformation rows, the index-3 row
+Phi / (beta' h^2); docs/derivation.md eq. 9.12). Matrices are stored row-major and
 solved by the dense LU of flexbeam.solvers._dense (no SciPy import).
 """
 from libc.math cimport cos, isfinite, sin, sqrt, fabs
 
+from ._constraints cimport border, curvature, gradient, tension
 from ._dense cimport lu_factor, lu_solve
 from ._nonlinear_strain cimport strain_force, strain_tangent
 from ._torsion_bending cimport coupling, coupling_tangent
@@ -55,7 +58,7 @@ cdef void turn(const double[:, ::1] R, const double* phi, double[:, ::1] out) no
 
 
 cdef class Kernel:
-    cdef int n, nr, nt, nb, N
+    cdef int n, nr, nt, nb, N, m, Nm
     cdef double mass
     cdef const double[:, ::1] M, D0, K0, Fs, S1, h1, I0
     cdef const double[:, :, ::1] Cs, Ks, S2, h2, I1
@@ -91,15 +94,22 @@ cdef class Kernel:
     cdef double[::1] tb_t, tb_b, tb_c, tb_mt, tb_d, tb_gt, tb_gl, tb_ft, tb_fb, tb_fc, fel
     cdef double[:, ::1] Xtt, Xll, Xtb, Xtc, Xbc, G3, Tel
     cdef bint elastic_on
+    # the nonlinear constraints of a held tip (c with no rows: none), their gradient and value at an iterate
+    cdef const double[:, ::1] c
+    cdef const double[:, :, ::1] P
+    cdef double[:, ::1] Gm
+    cdef double[::1] phi, px
 
     def __init__(self, M, D0, Cs, K0, Ks, Fs, double mass, S0, S1, S2, I0, I1, I2, h1, h2, rho, rot, trans, gravity,
-                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB, W, Q4, At, Ab, Ac, A1, D2, D3, wEA):
+                 bl_axis, bl_inertial, bl_torque, bl_total, bl_arm0, bl_armB, W, Q4, At, Ab, Ac, A1, D2, D3, wEA, c, P):
         """The arrays of flexbeam.solvers.coupled.CoupledSystem; gravity: (3,) m/s^2, inertial components.
 
         W (nt, nl, nl), Q4, At, Ab, Ac: the torsion-bending tensors in the deformation coordinates
         (flexbeam.terms.torsion_bending.TorsionBending; W of shape (0, 0, 0): none); A1, D2, D3 (nx, n), wEA (nx,) N:
         the NSD strain at the quadrature points (flexbeam.terms.nonlinear_strain; nx = 0: none). Their forces join
-        the deformation rows, their tangents the iteration matrix (docs/derivation.md eq. 9.11).
+        the deformation rows, their tangents the iteration matrix (docs/derivation.md eq. 9.11). c (m, n), P (m, n, n):
+        the nonlinear constraints c eta - 1/2 eta^T P eta = 0 of a held tip (m per unit of the coordinates; m = 0:
+        none), with m multipliers (N) among Newton's unknowns (docs/derivation.md eq. 9.12).
 
         Loads on the beam (nl of them; Ks, Fs carry 3 features each after the 12 of the motion):
         bl_axis (0..2), bl_inertial (frame flag), bl_torque (1: a torque), bl_total (the force's
@@ -116,14 +126,18 @@ cdef class Kernel:
         self.n, self.nr, self.nt = M.shape[0], rot.shape[0], trans.shape[0]
         self.nb = self.nr + self.nt
         self.N = self.nb + self.n
-        n, N, nb = self.n, self.N, self.nb
+        self.c, self.P = c, P
+        self.m = c.shape[0]
+        self.Nm = self.N + self.m
+        n, N, nb, Nm = self.n, self.N, self.nb, self.Nm
+        self.Gm, self.phi, self.px = np.zeros((self.m, n)), np.zeros(self.m), np.zeros(n)
         self.G, self.C = np.zeros((Ks.shape[0], n)), np.zeros((n, n))
         self.dS, self.Hc = np.zeros((3, n)), np.zeros((3, n))
-        self.A, self.It = np.zeros((N, N)), np.zeros((N, N))
+        self.A, self.It = np.zeros((N, N)), np.zeros((Nm, Nm))
         self.rhs, self.eta, self.etad = np.zeros(N), np.zeros(n), np.zeros(n)
-        self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(N)
+        self.d1, self.v1, self.rp = np.zeros(N), np.zeros(N), np.zeros(Nm)
         self.R1 = np.zeros((3, 3))
-        self.piv = np.zeros(N, dtype=np.intc)
+        self.piv = np.zeros(Nm, dtype=np.intc)
         np.asarray(self.A)[nb:, nb:] = M  # the deformation block of Mz is constant
         self.W, self.Q4, self.At, self.Ab, self.Ac = W, Q4, At, Ab, Ac
         nt, nl = W.shape[0], W.shape[1]
@@ -454,11 +468,12 @@ cdef class Kernel:
     cdef void residual(self, const double* load, const double[:, ::1] R0, const double* dk, const double* bd,
                        const double* bv, const double* ac, double ca, double hk, double beta, double gamma,
                        const double* zn, double* r, bint tangent) noexcept nogil:
-        """r = Mz z - g at the step's end state for the true accelerations zn (eq. 9.10); the state
-        goes to self.d1, self.v1, self.R1; with tangent, the iteration matrix to self.It."""
-        cdef int N = self.N, i, j
+        """r = Mz z - g (+ G^T lam in the deformation rows) at the step's end state for the iterate zn = (true
+        accelerations z, multipliers lam) (eqs. 9.10, 9.12), and the constraint rows Phi(eta) / (beta' h^2); the
+        state goes to self.d1, self.v1, self.R1; with tangent, the iteration matrix to self.It."""
+        cdef int N = self.N, n = self.n, nb = self.nb, i, j, l
         cdef double phi[3]
-        cdef double x
+        cdef double x, bh = beta * hk * hk * ca
         for i in range(N):
             x = ca * zn[i] + ac[i]  # a_{n+1} for this iterate (a_n is folded into bd, bv, ac)
             self.d1[i] = dk[i] + bd[i] + hk * hk * beta * x
@@ -467,19 +482,49 @@ cdef class Kernel:
         for i in range(self.nr):
             phi[self.rot[i]] = self.d1[i] - dk[i]
         turn(R0, phi, self.R1)
-        self.assemble(load, self.R1, &self.d1[0], &self.v1[0], zn, tangent, gamma * hk * ca, beta * hk * hk * ca)
+        self.assemble(load, self.R1, &self.d1[0], &self.v1[0], zn, tangent, gamma * hk * ca, bh)
         for i in range(N):
             x = -self.rhs[i]
             for j in range(N):
                 x = x + self.A[i, j] * zn[j]
             r[i] = x
+        if not self.m:
+            return
+        gradient(self.c, self.P, &self.d1[nb], self.Gm, &self.phi[0], &self.px[0], n)
+        for l in range(self.m):
+            for i in range(n):
+                r[nb + i] += self.Gm[l, i] * zn[N + l]
+            r[N + l] = self.phi[l] / bh  # index 3: Phi(eta_{n+1}) = 0, scaled by 1 / (beta' h^2)
+        if tangent:  # d(G^T lam)/dz = -beta' h^2 lam . P; the border G^T, G
+            tension(self.P, &zn[N], bh, &self.It[nb, nb], self.Nm, n)
+            border(self.Gm, &self.It[0, 0], self.Nm, nb, N, n)
+
+    def step_residual(self, load, R, d, v, a, z, zn, double h, double am, double af, double gamma, double beta):
+        """(r (N + m,), iteration matrix (N + m, N + m)) of the step h (s) from the node (d, v, attitude R) with the
+        algorithmic and true accelerations a, z (N,), at the iterate zn = (z_{n+1}, lam) (N + m,): the residual
+        of `march` and its analytic matrix at that iterate (Python entry, for the tests)."""
+        cdef int N = self.N, i
+        cdef double ca = (1.0 - af) / (1.0 - am)
+        cdef double[::1] ld = np.ascontiguousarray(load, float), dv = np.ascontiguousarray(d, float)
+        cdef double[:, ::1] Rv = np.ascontiguousarray(R, float)
+        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), ac = np.zeros(N), zv = np.array(zn, float), r = np.zeros(self.Nm)
+        for i in range(N):
+            bd[i] = h * v[i] + h * h * (0.5 - beta) * a[i]
+            bv[i] = v[i] + h * (1.0 - gamma) * a[i]
+            ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
+        self.residual(&ld[0], Rv, &dv[0], &bd[0], &bv[0], &ac[0], ca, h, beta, gamma, &zv[0], &r[0], True)
+        return np.array(r), np.array(self.It)
 
     cdef void jacobian(self, const double* load, const double[:, ::1] R0, const double* dk, const double* bd,
                        const double* bv, const double* ac, double ca, double hk, double beta, double gamma,
                        double* zn, const double* r0) noexcept nogil:
-        """self.It = d(residual)/dz by forward differences (the exact Newton matrix, for slow convergence)."""
-        cdef int N = self.N, i, j
+        """self.It = d(residual)/d(z, lam) by forward differences in z (the exact Newton matrix, for slow
+        convergence); the residual is linear in lam: its columns are the border G^T of the iterate, which
+        the residual r0 = residual(zn) left in self.Gm."""
+        cdef int N = self.N, Nm = self.Nm, i, j
         cdef double zmax = 0.0, dz, keep
+        if self.m:
+            border(self.Gm, &self.It[0, 0], Nm, self.nb, N, self.n)
         for i in range(N):
             zmax = max(zmax, fabs(zn[i]))
         for j in range(N):
@@ -488,13 +533,13 @@ cdef class Kernel:
             zn[j] = keep + dz
             self.residual(load, R0, dk, bd, bv, ac, ca, hk, beta, gamma, zn, &self.rp[0], False)
             zn[j] = keep
-            for i in range(N):
+            for i in range(Nm):
                 self.It[i, j] = (self.rp[i] - r0[i]) / dz
 
     def march(self, const double[::1] h, const double[:, ::1] loads, const double[:, ::1] loads_right,
               const signed char[::1] restart, double am, double af, double gamma, double beta,
               double tol, int maxit, double[:, ::1] d, double[:, ::1] v, double[:, :, ::1] R,
-              double[::1] z, double[::1] a, bint init):
+              double[::1] z, double[::1] a, double[::1] lam, bint init):
         """Advance node 0 to nodes 1..len(h); returns (steps done, code): 0 ok, 1 non-finite, 2 Newton failed.
 
         h: the steps (s); loads[k], loads_right[k]: the load components at node k from the left and
@@ -502,23 +547,24 @@ cdef class Kernel:
         N m), then one value per beam load; restart[k]: recompute the accelerations at node k (a load
         jumps there). d, v: (len(h) + 1, N) coordinates and rates, node 0 given; R: (len(h) + 1, 3, 3)
         attitudes, R[0] given. z, a: (N,) the true and the algorithmic accelerations (rad/s^2, m/s^2,
-        1/s^2 times the coordinates' units), in and out: with init, those of node 0 are computed from
-        the equations (consistent accelerations) and written to them, else march starts from the
-        values given (to resume a run where an earlier call stopped); on return they hold the values
-        at the last node reached. am, af, gamma, beta: the method's parameters; Newton stops when
+        1/s^2 times the coordinates' units), and lam: (m,) the multipliers of the held tip's constraints (N),
+        in and out: with init, those of node 0 are computed from the equations (consistent accelerations:
+        with the acceleration-level constraint G z = eta'^T P eta') and written to them, else march
+        starts from the values given (to resume a run where an earlier call stopped); on return they
+        hold the values at the last node reached. am, af, gamma, beta: the method's parameters; Newton stops when
         the change of z, or the error it leaves at the contraction rate rho of the last two
         iterations (rho / (1 - rho) times the change), is within tol max |z| (maximum norms), within
         maxit iterations.
         Newton's matrix is the analytic iteration matrix; after SLOW iterations without convergence
         it is replaced by the finite-difference Jacobian of the residual (fast spin).
         """
-        cdef int N = self.N, nr = self.nr, k, i, it
+        cdef int N = self.N, Nm = self.Nm, m = self.m, nb = self.nb, nr = self.nr, k, i, it, l
         cdef double ca = (1.0 - af) / (1.0 - am), hk, err, zmax, last = 0.0
-        cdef double[::1] zn = np.zeros(N), ac = np.zeros(N)
-        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(N)
+        cdef double[::1] zn = np.zeros(Nm), ac = np.zeros(N)
+        cdef double[::1] bd = np.zeros(N), bv = np.zeros(N), r = np.zeros(Nm)
         cdef double phi[3]
-        if z.shape[0] != N or a.shape[0] != N:
-            raise ValueError(f"z and a must have length {N}")
+        if z.shape[0] != N or a.shape[0] != N or lam.shape[0] != m:
+            raise ValueError(f"z and a must have length {N}, lam length {m}")
         for k in range(h.shape[0]):
             hk = h[k]
             if (k == 0 and init) or restart[k]:  # consistent accelerations at the start and after a load jump
@@ -527,16 +573,26 @@ cdef class Kernel:
                     for it in range(N):
                         self.It[i, it] = self.A[i, it]
                     r[i] = self.rhs[i]
-                lu_factor(&self.It[0, 0], N, &self.piv[0])
-                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
+                if m:  # the KKT system [Mz, G^T; G, 0] (z, lam) = (g, eta'^T P eta') (Phi'' = 0)
+                    gradient(self.c, self.P, &d[k, nb], self.Gm, &self.phi[0], &self.px[0], self.n)
+                    border(self.Gm, &self.It[0, 0], Nm, nb, N, self.n)
+                    for l in range(m):
+                        r[N + l] = curvature(self.P, l, &v[k, nb], &self.px[0], self.n)
+                if lu_factor(&self.It[0, 0], Nm, &self.piv[0]):
+                    return k, 1
+                lu_solve(&self.It[0, 0], Nm, &self.piv[0], &r[0])
                 for i in range(N):
                     z[i] = r[i]
                     a[i] = r[i]
+                for l in range(m):
+                    lam[l] = r[N + l]
             for i in range(N):
                 bd[i] = hk * v[k, i] + hk * hk * (0.5 - beta) * a[i]
                 bv[i] = v[k, i] + hk * (1.0 - gamma) * a[i]
                 ac[i] = (af * z[i] - am * a[i]) / (1.0 - am)
                 zn[i] = z[i]
+            for l in range(m):
+                zn[N + l] = lam[l]
             for it in range(maxit):
                 self.residual(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
                               &zn[0], &r[0], it == 0)
@@ -544,15 +600,19 @@ cdef class Kernel:
                     self.jacobian(&loads[k + 1, 0], R[k], &d[k, 0], &bd[0], &bv[0], &ac[0], ca, hk, beta, gamma,
                                   &zn[0], &r[0])
                 if it == 0 or it == SLOW:
-                    lu_factor(&self.It[0, 0], N, &self.piv[0])
-                for i in range(N):
+                    lu_factor(&self.It[0, 0], Nm, &self.piv[0])
+                for i in range(Nm):
                     r[i] = -r[i]
-                lu_solve(&self.It[0, 0], N, &self.piv[0], &r[0])
+                lu_solve(&self.It[0, 0], Nm, &self.piv[0], &r[0])
                 err, zmax = 0.0, 0.0
                 for i in range(N):
                     zn[i] = zn[i] + r[i]
                     err = max(err, fabs(r[i]))
                     zmax = max(zmax, fabs(zn[i]))
+                for l in range(m):
+                    zn[N + l] = zn[N + l] + r[N + l]
+                    if not isfinite(r[N + l]):
+                        err = r[N + l]
                 if not isfinite(err):
                     return k, 1
                 # converged when the change, or the error it leaves at the observed contraction rate
@@ -567,6 +627,8 @@ cdef class Kernel:
                 d[k + 1, i] = d[k, i] + bd[i] + hk * hk * beta * a[i]
                 v[k + 1, i] = bv[i] + hk * gamma * a[i]
                 z[i] = zn[i]
+            for l in range(m):
+                lam[l] = zn[N + l]
             for i in range(3):
                 phi[i] = 0.0
             for i in range(nr):

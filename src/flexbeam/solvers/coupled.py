@@ -6,7 +6,9 @@ translations, N components; eta''). At a state they satisfy
     Mz(state) z = g(state, t)
 
 with the beam rows the deformation equations of section 5 (linear in eta, with the base motion
-(omega, omega_dot, a_O) now unknown) and the base rows the momentum balances (eq. 9.7-9.8).
+(omega, omega_dot, a_O) now unknown) and the base rows the momentum balances (eq. 9.7-9.8); a tip
+held to the base in AIGC adds its multipliers lam (N) to the unknowns, G^T lam to the deformation
+rows and the constraint u1(L) = 0 (eq. 9.12).
 The compiled kernel (flexbeam.solvers._coupled_kernel) forms Mz and g from the precomputed stacks and
 tensors at each Newton iterate; this module holds the system's data and what is computed once.
 """
@@ -18,8 +20,10 @@ from functools import cached_property
 import numpy as np
 
 from ._coupled_kernel import Kernel
+from ..terms.constraints import NonlinearConstraints
 from ..terms.equations import SYMMETRIC_PAIRS, MotionEquations
 from ..model.free_base import FreeBase
+from ..model.linalg import null_space
 from ..terms.momenta import Momenta
 from ..terms.nonlinear_strain import NonlinearStrain
 from ..terms.torsion_bending import TorsionBending
@@ -33,7 +37,8 @@ class CoupledSystem:
 
     eqs: the deformation equations in eta; momenta: the tensors of eqs. 9.2-9.3 in eta;
     base: the free base; coupling: the torsion-bending coupling in eta, strain: the NSD strain in eta
-    (their forces join the deformation rows, eq. 9.11), or None. The base rotation coordinates are the components of the accumulated
+    (their forces join the deformation rows, eq. 9.11), or None; constraint: the nonlinear constraint
+    u1(L) = 0 of a held tip in eta (eq. 9.12), or None. The base rotation coordinates are the components of the accumulated
     rotation increments (rad): the attitude R is carried alongside (R_{n+1} = R_n exp(skew(delta))).
     """
 
@@ -43,6 +48,7 @@ class CoupledSystem:
     load_arms: tuple = ()  # per beam load: (resultant per unit value (1 or L), arm0 (3,) m, armB (3, n)): the arm about A*
     coupling: TorsionBending | None = None
     strain: NonlinearStrain | None = None
+    constraint: NonlinearConstraints | None = None
 
     @property
     def rot(self) -> np.ndarray:
@@ -59,6 +65,11 @@ class CoupledSystem:
     @property
     def size(self) -> int:
         return self.base_size + self.eqs.size
+
+    @property
+    def multipliers(self) -> int:
+        """The number of constraint multipliers (0 without a held tip's nonlinear constraint)."""
+        return 0 if self.constraint is None else len(self.constraint.names)
 
     @cached_property
     def kernel(self) -> Kernel:
@@ -78,11 +89,13 @@ class CoupledSystem:
         ns = self.strain
         strain = (np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)) if ns is None else \
             (ns.A1, ns.D2, ns.D3, ns.wEA)
+        nc = self.constraint
+        constraint = (np.zeros((0, n)), np.zeros((0, n, n))) if nc is None else (nc.c, nc.P)
         return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
                       c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float),
                       c([load.axis - 1 for load in loads], dtype=np.int_), c([load.frame == "inertial" for load in loads], dtype=np.int_),
                       c([load.kind == "tip_torque" for load in loads], dtype=np.int_), c(total, dtype=float), c(arm0), c(armB),
-                      *(c(a, dtype=float) for a in coupling + strain))
+                      *(c(a, dtype=float) for a in coupling + strain + constraint))
 
     def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
         """The load values at the times t, (nt, 12 + nl): force (base axes, inertial axes), torque (base, inertial),
@@ -153,12 +166,16 @@ def rest_frequencies(system: CoupledSystem) -> np.ndarray:
 
     From the mass matrix Mz at rest and the elastic stiffness of the deformation coordinates (the
     base coordinates have none): the vibration of the unsupported (or partly supported) system.
-    The eigenvalues w^2 of Mz^-1 K (Mz is not assumed symmetric).
+    The eigenvalues w^2 of Mz^-1 K (Mz is not assumed symmetric), in the null space T of the held
+    tip's constraint linearised at rest (c eta = 0: s(L) = 0) when there is one.
     """
     n, nb = system.size, system.base_size
     loads = np.zeros(12 + len(system.base.beam_loads))  # at rest, unloaded (Mz does not depend on the loads)
     mass = system.kernel.equations(loads, np.eye(3), np.zeros(n), np.zeros(n))[0]
     K = np.zeros((n, n))
     K[nb:, nb:] = system.eqs.stiffness0
-    w2 = np.linalg.eigvals(np.linalg.solve(mass, K))
+    T = np.eye(n)
+    if system.constraint is not None:
+        T = null_space(np.pad(system.constraint.c, ((0, 0), (nb, 0))))
+    w2 = np.linalg.eigvals(np.linalg.solve(T.T @ mass @ T, T.T @ K @ T))
     return np.sort(np.sqrt(np.clip(w2.real, 0.0, None)))

@@ -9,7 +9,8 @@ accelerations z_{n+1}; the algorithmic accelerations a obey
 
 and the attitude moves by the rotation part of delta as a rotation vector in A,
 R_{n+1} = R_n exp(skew(delta_rot)) (the Lie-group form; for one free rotation it is the angle).
-z_{n+1} is found by Newton's method with the iteration matrix Mz + gamma' h C + beta' h^2 K,
+z_{n+1} (with the multipliers lam of a held tip, whose constraint u1(L) = 0 is held at t_{n+1}: the index-3
+row Phi / (beta' h^2), eq. 9.12) is found by Newton's method with the iteration matrix Mz + gamma' h C + beta' h^2 K,
 gamma' = gamma (1 - af)/(1 - am), beta' likewise (C, K: the deformation block's damping and
 stiffness at the current motion and the gyroscopic derivative of omega x (I omega + h)), factored
 once per step: a modified Newton method (docs/derivation.md section 9), the residual exact. The loop is compiled (flexbeam.solvers._coupled_kernel). A load that jumps (a pulse)
@@ -28,23 +29,23 @@ NEWTON_MAX = 25
 
 
 def _march(system: CoupledSystem, kernel, nodes, start, rho_inf: float) -> Segment:
-    """The compiled loop over the nodes from start = (d, v, R) at nodes[0], with the accelerations of the
-    equations there, or (d, v, R, z, a) to continue a run; the Segment's state is (d, v, R, z, a) at the
-    last node."""
+    """The compiled loop over the nodes from start = (d, v, R) at nodes[0], with the accelerations (and
+    multipliers) of the equations there, or (d, v, R, z, a, lam) to continue a run; the Segment's state is
+    (d, v, R, z, a, lam) at the last node."""
     am, af, gamma, beta = alpha_parameters(rho_inf)
     nn, n = len(nodes), system.size
     d, v, Rs = np.zeros((nn, n)), np.zeros((nn, n)), np.zeros((nn, 3, 3))
     d[0], v[0], Rs[0] = start[:3]
     init = len(start) == 3  # a state without accelerations: those of the equations at nodes[0]
-    z, a = (np.zeros(n), np.zeros(n)) if init else (start[3].copy(), start[4].copy())
+    z, a, lam = (np.zeros(n), np.zeros(n), np.zeros(system.multipliers)) if init else (x.copy() for x in start[3:])
     restart = np.isin(nodes, system.base.breakpoints).astype(np.int8)
     done, code = kernel.march(np.diff(nodes), system.load_table(nodes, left=True), system.load_table(nodes, left=False),
-                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs, z, a, init)
+                              restart, am, af, gamma, beta, NEWTON_TOL, NEWTON_MAX, d, v, Rs, z, a, lam, init)
     if code:
         why = "non-finite state" if code == 1 else f"Newton iteration did not converge in {NEWTON_MAX} iterations"
         k = done + 1
         return Segment(d[:k], v[:k], None, f"{why} in the step from t = {nodes[done]:.6g} s", Rs[:k])
-    return Segment(d, v, (d[-1], v[-1], Rs[-1], z, a), "", Rs)
+    return Segment(d, v, (d[-1], v[-1], Rs[-1], z, a, lam), "", Rs)
 
 
 def coupled_alpha(system: CoupledSystem, t_out: np.ndarray, d0, v0, R0, settings: Settings) -> Solution:

@@ -56,6 +56,19 @@ class NonlinearConstraints:
         """dPhi/dq at q (n,): (m, n)."""
         return self.c - self.P @ q
 
+    def project(self, q: np.ndarray) -> np.ndarray:
+        """The point of Phi = 0 nearest q (n,) to first order: Gauss-Newton steps q -= G^T (G G^T)^-1 Phi(q)
+        until |Phi| stops falling (round-off); for a consistent initial state (m, per coordinate)."""
+        q = np.array(q, float)
+        last = np.inf
+        while True:
+            phi = self.value(q)
+            if not np.abs(phi).max(initial=0.0) < 0.5 * last:
+                return q
+            last = np.abs(phi).max()
+            G = self.gradient(q)
+            q = q - G.T @ np.linalg.solve(G @ G.T, phi)
+
     def map(self, Z: np.ndarray) -> "NonlinearConstraints":
         """In coordinates eta with q = Z eta."""
         return NonlinearConstraints(self.c @ Z, Z.T @ self.P @ Z, self.names)
