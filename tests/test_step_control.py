@@ -111,3 +111,17 @@ def test_simulate_reports_the_cap_as_a_warning_not_a_stop():
     result = run(sc, rtol=1e-9, max_halvings=1)
     assert result.ok and result.t[-1] == pytest.approx(sc.t_end)
     assert any("did not reach the tolerance" in w for w in result.warnings)
+
+
+def test_a_newton_failure_is_refined_even_where_the_last_run_stopped():
+    """A Newton iteration that fails at the same time at two step sizes says the step is too long, not
+    that the response diverges (a non-finite state at the same time twice does): it is refined on."""
+    def march(nodes, state):
+        h = nodes[1] - nodes[0]
+        keep = nodes if h <= 0.03 else nodes[nodes <= 0.5 + 1e-12]  # fails at t = 0.5 for h > 0.03
+        failed = len(keep) < len(nodes)
+        return Segment(np.sin(keep)[:, None], np.cos(keep)[:, None], None, "no convergence" if failed else "",
+                       newton_failed=failed)
+
+    sol = step_doubling(march, T_OUT, (), Settings(rtol=1e-3, atol=0.0, initial_step=0.1))
+    assert sol.status == 0 and sol.step <= 0.03

@@ -609,6 +609,8 @@ cdef class Kernel:
                     zn[i] = zn[i] + r[i]
                     err = max(err, fabs(r[i]))
                     zmax = max(zmax, fabs(zn[i]))
+                    if not isfinite(r[i]):  # max() passes over a NaN: it must stop the step, not converge
+                        err = r[i]
                 for l in range(m):
                     zn[N + l] = zn[N + l] + r[N + l]
                     if not isfinite(r[N + l]):

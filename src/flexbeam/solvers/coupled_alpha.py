@@ -44,7 +44,8 @@ def _march(system: CoupledSystem, kernel, nodes, start, rho_inf: float) -> Segme
     if code:
         why = "non-finite state" if code == 1 else f"Newton iteration did not converge in {NEWTON_MAX} iterations"
         k = done + 1
-        return Segment(d[:k], v[:k], None, f"{why} in the step from t = {nodes[done]:.6g} s", Rs[:k])
+        return Segment(d[:k], v[:k], None, f"{why} in the step from t = {nodes[done]:.6g} s", Rs[:k],
+                       newton_failed=code == 2)
     return Segment(d, v, (d[-1], v[-1], Rs[-1], z, a, lam), "", Rs)
 
 

@@ -110,7 +110,8 @@ def _prescribed_march(stepper: Stepper, motion: PrescribedMotion, nodes: np.ndar
     done, code = stepper.march(**step_motion(motion, nodes), state=state, d_out=d, v_out=v, lam_out=lam)
     if code:
         why = "non-finite state after" if code == 1 else "Newton iteration did not converge in the step from"
-        return Segment(d[: done + 1], v[: done + 1], None, f"{why} t = {nodes[done]:.6g} s", lam=lam[: done + 1])
+        return Segment(d[: done + 1], v[: done + 1], None, f"{why} t = {nodes[done]:.6g} s", lam=lam[: done + 1],
+                       newton_failed=code == 2)
     return Segment(d, v, state, lam=lam)
 
 

@@ -78,7 +78,9 @@ class Segment:
     d, v: (k + 1, n) coordinates and rates at the first k + 1 nodes of the chunk (k steps done);
     state: the integrator's state at the last of them (to resume from); message: "" when every
     step of the chunk was done, else why the march stopped; R: (k + 1, 3, 3) base attitudes at the
-    nodes (free base) or None; lam: (k + 1, m) the constraint multipliers at the nodes, or None.
+    nodes (free base) or None; lam: (k + 1, m) the constraint multipliers at the nodes, or None;
+    newton_failed: the march stopped because a Newton iteration did not converge (the step may be too
+    long), not on a non-finite state (the response may diverge).
     """
 
     d: np.ndarray
@@ -87,6 +89,7 @@ class Segment:
     message: str = ""
     R: np.ndarray | None = None
     lam: np.ndarray | None = None
+    newton_failed: bool = False
 
 
 def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -152,7 +155,7 @@ def hermite(nodes: np.ndarray, d: np.ndarray, v: np.ndarray, t: np.ndarray):
 @dataclass
 class _Run:
     """One fixed-step run, kept at the output times: t, d, v (, R) of the outputs reached; steps; message;
-    reached: the time of the last node reached (s)."""
+    reached: the time of the last node reached (s); newton_failed: as Segment's."""
 
     t: np.ndarray
     d: np.ndarray
@@ -161,6 +164,7 @@ class _Run:
     steps: int
     message: str
     reached: float
+    newton_failed: bool = False
 
 
 def march_outputs(march: Callable[[np.ndarray, object], Segment], chunks, t_out: np.ndarray,
@@ -173,7 +177,7 @@ def march_outputs(march: Callable[[np.ndarray, object], Segment], chunks, t_out:
     from ..model.free_base import rotation_from_vector
 
     d_out = v_out = R_out = None
-    filled, steps, state, message, reached = 0, 0, None, "", float(t_out[0])
+    filled, steps, state, message, reached, newton_failed = 0, 0, None, "", float(t_out[0]), False
     for nodes in chunks:
         seg = march(nodes, state)
         k = len(seg.d) - 1
@@ -191,10 +195,10 @@ def march_outputs(march: Callable[[np.ndarray, object], Segment], chunks, t_out:
                 R_out[filled:upto] = seg.R[i] @ rotation_from_vector(phi)
             filled = upto
         if seg.message:
-            message = seg.message
+            message, newton_failed = seg.message, seg.newton_failed
             break
     return _Run(t_out[:filled], d_out[:filled], v_out[:filled], None if R_out is None else R_out[:filled], steps,
-                message, reached)
+                message, reached, newton_failed)
 
 
 def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndarray, breakpoints, settings: Settings,
@@ -207,8 +211,9 @@ def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndar
     criterion on the whole history (docs/derivation.md section 7.3). It is accepted when within
     the tolerance (with `confirm`, twice in a row, unless the refinement cap is reached). A run
     that reaches t_end has status 0: if the tolerance is not met at the cap, it completes with a
-    warning giving the estimate. A run that stops early is retried with the next smaller step
-    while that gets further (by 1 % of t_end); otherwise its failure is reported.
+    warning giving the estimate. A run whose Newton iteration fails is retried with the next smaller
+    step, up to the cap; one that reaches a non-finite state, while the smaller step gets further
+    (by 1 % of t_end); otherwise its failure is reported.
     """
     t_end = float(t_out[-1])
     observe = settings.observe or (lambda d: d)
@@ -225,10 +230,11 @@ def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndar
         run = march_outputs(march, grid_chunks(t_end, h0, breakpoints, 2**halving), t_out, rotation)
         evaluations += run.steps + 1
         if run.message:
-            # a step too long for the Newton iteration or for stability stops early: refine and retry,
-            # unless the finer step got no further (then the response itself diverges)
-            if settings.step is None and halving < levels - 1 and run.reached > stopped + 0.01 * t_end:
-                previous, stopped = None, run.reached
+            # a step too long for the Newton iteration or for stability stops early: refine and retry, a
+            # Newton failure up to the cap, a non-finite state unless the finer step got no further
+            # (then the response itself diverges)
+            if settings.step is None and halving < levels - 1 and (run.newton_failed or run.reached > stopped + 0.01 * t_end):
+                previous, stopped = None, stopped if run.newton_failed else run.reached
                 continue
             return solution(run, -1, f"generalized_alpha with step {h:.4g} s: {run.message}", h)
         if settings.step:
