@@ -20,6 +20,7 @@ from functools import cached_property
 import numpy as np
 
 from ._coupled_kernel import Kernel
+from .layout import equation_arrays, term_arrays
 from ..terms.constraints import NonlinearConstraints
 from ..terms.equations import SYMMETRIC_PAIRS, MotionEquations
 from ..model.free_base import FreeBase
@@ -74,28 +75,18 @@ class CoupledSystem:
     @cached_property
     def kernel(self) -> Kernel:
         """The compiled equations and step loop (flexbeam.solvers._coupled_kernel) on this system's arrays (built once)."""
-        e, m = self.eqs, self.momenta
-        c = np.ascontiguousarray
-        arrays = (e.mass, e.damping0, e.damping, e.stiffness0, e.stiffness, e.forcing)
-        tensors = (m.S0, m.S1, m.S2, m.I0, m.I1, m.I2, m.h1, m.h2, self.base.root_position)
-        loads = self.base.beam_loads
-        n = self.eqs.size
-        total = [r for r, _, _ in self.load_arms]
-        arm0 = np.array([a for _, a, _ in self.load_arms]).reshape(len(loads), 3)
-        armB = np.array([b for _, _, b in self.load_arms]).reshape(len(loads), 3, n)
-        tb = self.coupling
-        coupling = (np.zeros((0, 0, 0)), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n))) \
-            if tb is None else (tb.W, tb.Q, tb.At, tb.Ab, tb.Ac)
-        ns = self.strain
-        strain = (np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)) if ns is None else \
-            (ns.A1, ns.D2, ns.D3, ns.wEA)
-        nc = self.constraint
-        constraint = (np.zeros((0, n)), np.zeros((0, n, n))) if nc is None else (nc.c, nc.P)
-        return Kernel(*map(c, arrays), float(m.mass), *(c(a, dtype=float) for a in tensors),
-                      c(self.rot, dtype=np.int_), c(self.trans, dtype=np.int_), c(self.base.gravity, dtype=float),
-                      c([load.axis - 1 for load in loads], dtype=np.int_), c([load.frame == "inertial" for load in loads], dtype=np.int_),
-                      c([load.kind == "tip_torque" for load in loads], dtype=np.int_), c(total, dtype=float), c(arm0), c(armB),
-                      *(c(a, dtype=float) for a in coupling + strain + constraint))
+        m, n, loads = self.momenta, self.eqs.size, self.base.beam_loads
+        c = lambda a, dtype=float: np.ascontiguousarray(a, dtype=dtype)  # noqa: E731
+        momenta = dict(S0=m.S0, S1=m.S1, S2=m.S2, I0=m.I0, I1=m.I1, I2=m.I2, h1=m.h1, h2=m.h2, rho=self.base.root_position)
+        return Kernel(**equation_arrays(self.eqs), mass=float(m.mass), **{k: c(a) for k, a in momenta.items()},
+                      rot=c(self.rot, np.int_), trans=c(self.trans, np.int_), gravity=c(self.base.gravity),
+                      bl_axis=c([load.axis - 1 for load in loads], np.int_),
+                      bl_inertial=c([load.frame == "inertial" for load in loads], np.int_),
+                      bl_torque=c([load.kind == "tip_torque" for load in loads], np.int_),
+                      bl_total=c([r for r, _, _ in self.load_arms]),
+                      bl_arm0=c(np.array([a for _, a, _ in self.load_arms]).reshape(len(loads), 3)),
+                      bl_armB=c(np.array([b for _, _, b in self.load_arms]).reshape(len(loads), 3, n)),
+                      **term_arrays(n, self.constraint, self.strain, self.coupling))
 
     def load_table(self, t: np.ndarray, left: bool) -> np.ndarray:
         """The load values at the times t, (nt, 12 + nl): force (base axes, inertial axes), torque (base, inertial),

@@ -20,7 +20,8 @@ from ..terms.torsion_bending import TorsionBending
 
 def equation_arrays(eqs: MotionEquations) -> dict:
     """The deformation equations' stacks, by the kernels' names."""
-    return dict(M=eqs.mass, D0=eqs.damping0, Cs=eqs.damping, K0=eqs.stiffness0, Ks=eqs.stiffness, Fs=eqs.forcing)
+    arrays = dict(M=eqs.mass, D0=eqs.damping0, Cs=eqs.damping, K0=eqs.stiffness0, Ks=eqs.stiffness, Fs=eqs.forcing)
+    return {name: np.ascontiguousarray(a, dtype=float) for name, a in arrays.items()}
 
 
 def term_arrays(n: int, constraint: NonlinearConstraints | None = None, strain: NonlinearStrain | None = None,
@@ -29,6 +30,6 @@ def term_arrays(n: int, constraint: NonlinearConstraints | None = None, strain: 
     out = dict(c=np.zeros((0, n)), P=np.zeros((0, n, n))) if constraint is None else dict(c=constraint.c, P=constraint.P)
     out |= (dict(A1=np.zeros((0, n)), D2=np.zeros((0, n)), D3=np.zeros((0, n)), wEA=np.zeros(0)) if strain is None
             else dict(A1=strain.A1, D2=strain.D2, D3=strain.D3, wEA=strain.wEA))
-    out |= (dict(W=np.zeros((0, 0, 0)), Q4=np.zeros((0, 0)), At=np.zeros((0, 0)), Ab=np.zeros((0, 0)), Ac=np.zeros((0, 0)))
+    out |= (dict(W=np.zeros((0, 0, 0)), Q4=np.zeros((0, 0)), At=np.zeros((0, n)), Ab=np.zeros((0, n)), Ac=np.zeros((0, n)))
             if coupling is None else dict(W=coupling.W, Q4=coupling.Q, At=coupling.At, Ab=coupling.Ab, Ac=coupling.Ac))
-    return out
+    return {name: np.ascontiguousarray(a, dtype=float) for name, a in out.items()}
