@@ -22,25 +22,27 @@ def run(sc, **settings):
 
 def test_grid_chunks_cover_the_grid_and_its_breakpoints():
     chunks = list(grid_chunks(1.0, 0.1, (0.25,), refine=2, size=3))
-    assert all(len(c) <= 4 for c in chunks)
+    assert all(len(c) <= 4 for c in chunks) and all(len(c) == 4 for c in chunks[:-1])  # full chunks, across breakpoints
     assert all(a[-1] == b[0] for a, b in zip(chunks, chunks[1:]))  # each starts where the last ended
     nodes = np.concatenate([c[:-1] for c in chunks] + [chunks[-1][-1:]])
     assert nodes[0] == 0.0 and nodes[-1] == 1.0 and 0.25 in nodes
     assert len(nodes) - 1 == step_count(1.0, 0.1, (0.25,), refine=2) == 2 * (3 + 8)
-    assert np.diff(nodes).max() <= 0.05 + 1e-15
-    assert any(c[-1] == 0.25 for c in chunks)  # no chunk spans the breakpoint
+    assert np.diff(nodes).max() <= 0.05 + 1e-15 and np.all(np.diff(nodes) > 0)
 
 
+@pytest.mark.parametrize("chunk", [7, 5])
 @pytest.mark.parametrize("name, sim", [("spinup", {"step": 0.02}), ("strip", {"t_end": 0.02}), ("satellite", {"step": 0.25})])
-def test_a_march_in_chunks_equals_one_march(monkeypatch, name, sim):
-    """The state carried from chunk to chunk is the whole integrator state: chunking changes nothing.
+def test_a_march_in_chunks_equals_one_march(monkeypatch, name, sim, chunk):
+    """The state carried from chunk to chunk is the whole integrator state: chunking changes nothing,
+    with chunks that span a law's breakpoint (chunk 7) or end and start on it (chunk 5: the spin-up's
+    ramp ends at node 750, the satellite's pulse at node 20).
 
     spinup: the compiled linear loop; strip: the Newton path with the nonlinear constraint; satellite:
     the free base's compiled loop (its accelerations and attitude carried over).
     """
     sc = scenario(name, **sim)
     whole = run(sc)
-    monkeypatch.setattr(step_control, "CHUNK", 7)
+    monkeypatch.setattr(step_control, "CHUNK", chunk)
     chunked = run(sc)
     assert whole.ok and chunked.ok and len(whole.t) == len(chunked.t)
     peak = np.abs(whole.q).max()

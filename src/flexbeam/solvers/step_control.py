@@ -113,18 +113,26 @@ def step_count(t_end: float, h: float, breakpoints, refine: int = 1) -> int:
     return sum(n for _, _, n in _segments(t_end, h, breakpoints, refine))
 
 
-def grid_chunks(t_end: float, h: float, breakpoints, refine: int = 1, size: int = CHUNK) -> Iterator[np.ndarray]:
+def grid_chunks(t_end: float, h: float, breakpoints, refine: int = 1, size: int | None = None) -> Iterator[np.ndarray]:
     """The nodes 0 = t_0 < ... < t_N = t_end (steps <= h / refine, on every breakpoint inside) in chunks.
 
-    Each chunk has at most `size` steps and starts at the last node of the one before; no chunk
-    spans a breakpoint, so a march can take the left limit of a law at a chunk's last node.
+    Each chunk has at most `size` steps (default CHUNK) and starts at the last node of the one before.
+    A chunk may span breakpoints: the marches take the left limit of a law at a breakpoint node and
+    restart from its right limit there, also when the breakpoint is a chunk's first or last node.
     """
+    size = size or CHUNK
+    pending = np.zeros(1)  # nodes not yet given out, the first being the last node given (or t = 0)
     for a, b, n in _segments(t_end, h, breakpoints, refine):
         for i in range(0, n, size):
             j = min(i + size, n)
-            nodes = a + (b - a) * np.arange(i, j + 1) / n
-            nodes[-1] = b if j == n else nodes[-1]
-            yield nodes
+            nodes = a + (b - a) * np.arange(i + 1, j + 1) / n
+            if j == n:
+                nodes[-1] = b
+            pending = np.concatenate([pending, nodes])
+            while len(pending) > size + 1:
+                yield pending[: size + 1]
+                pending = pending[size:]
+    yield pending
 
 
 def step_grid(t_end: float, h: float, breakpoints, refine: int = 1) -> np.ndarray:
@@ -145,10 +153,13 @@ def hermite(nodes: np.ndarray, d: np.ndarray, v: np.ndarray, t: np.ndarray):
     i = np.clip(np.searchsorted(nodes[: last + 1], t, side="right") - 1, 0, last - 1)
     h = (nodes[i + 1] - nodes[i])[:, None]
     s = (t - nodes[i])[:, None] / h
-    d0, d1, v0, v1 = d[i], d[i + 1], v[i] * h, v[i + 1] * h
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    value = h00 * d0 + h10 * v0 + h01 * d1 + h11 * v1
-    slope = ((6 * s**2 - 6 * s) * (d0 - d1) + (3 * s**2 - 4 * s + 1) * v0 + (3 * s**2 - 2 * s) * v1) / h
+    s2 = s * s
+    s3 = s2 * s
+    d0, v0, v1 = d[i], v[i], v[i + 1]
+    dd = d[i + 1] - d0
+    # the cubic in the basis (1, h01 = 3 s^2 - 2 s^3, h10 = s^3 - 2 s^2 + s, h11 = s^3 - s^2), h00 = 1 - h01
+    value = d0 + (3 * s2 - 2 * s3) * dd + h * ((s3 - 2 * s2 + s) * v0 + (s3 - s2) * v1)
+    slope = (6 * (s - s2) / h) * dd + (3 * s2 - 4 * s + 1) * v0 + (3 * s2 - 2 * s) * v1
     return value, slope, i
 
 
