@@ -270,14 +270,21 @@ def main():
         memory()
 
 
+# processes timed with their bytecode cached, as `pip install .` leaves a package (this machine sets
+# PYTHONDONTWRITEBYTECODE, which would recompile an editable install's sources in every process)
+CACHED_BYTECODE = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def interleaved(commands: dict, repeats: int) -> dict:
-    """Median wall time (s) of each command (name: argv), run in turn `repeats` times, so that all see the
-    same load of the machine."""
+    """Median wall time (s) of each command (name: argv), run in turn `repeats` times (after one run each, which
+    writes the bytecode), so that all see the same load of the machine."""
     times = {name: [] for name in commands}
+    for command in commands.values():
+        subprocess.run(command, check=True, capture_output=True, env=CACHED_BYTECODE)
     for _ in range(repeats):
         for name, command in commands.items():
             start = time.perf_counter()
-            subprocess.run(command, check=True, capture_output=True)
+            subprocess.run(command, check=True, capture_output=True, env=CACHED_BYTECODE)
             times[name].append(time.perf_counter() - start)
     return {name: float(np.median(t)) for name, t in times.items()}
 
@@ -305,7 +312,7 @@ def start_up(repeats: int = 9):
     run, numpy_only = times["run"], times["numpy"]
     print(f"whole process `flexbeam run spinup` (start-up, run, files): {run * 1e3:.0f} ms; "
           f"`python -c \"import numpy\"`: {numpy_only * 1e3:.0f} ms; ratio {run / numpy_only:.2f} "
-          f"(medians of {repeats}, interleaved)")
+          f"(medians of {repeats}, interleaved, bytecode cached)")
 
 
 if __name__ == "__main__":
