@@ -127,3 +127,42 @@ def test_a_newton_failure_is_refined_even_where_the_last_run_stopped():
 
     sol = step_doubling(march, T_OUT, (), Settings(rtol=1e-3, atol=0.0, initial_step=0.1))
     assert sol.status == 0 and sol.step <= 0.03
+
+
+def test_the_last_output_is_the_end_and_a_breakpoint_there_adds_no_step():
+    """0.1 * 3 is 0.30000000000000004: the outputs end exactly at t_end, and a law ending at t_end (or
+    within round-off of it, or of another breakpoint) makes no sliver of a step."""
+    from flexbeam.simulation import output_times
+
+    t = output_times(0.3, 0.1)
+    assert t[-1] == 0.3 and len(t) == 4
+    nodes = np.concatenate(list(grid_chunks(0.3, 0.1, (0.3, 0.30000000000000004, 0.2, 0.2 + 1e-17))))
+    assert np.diff(nodes).min() > 0.05 and nodes[-1] == 0.3
+
+
+def test_a_failed_run_leaves_no_stale_estimate():
+    """After a run that fails, the next comparison is between two runs that both completed: a failure at the
+    next-to-last level leaves the run at the cap without an estimate, and the warning says so."""
+    def march(nodes, state):
+        h = nodes[1] - nodes[0]
+        fail = abs(h - 0.025) < 1e-12
+        keep = nodes[nodes <= 0.5 + 1e-12] if fail else nodes
+        return Segment((np.sin(keep) + 0.05 * h * h)[:, None], np.cos(keep)[:, None], None,
+                       "no convergence" if fail else "", newton_failed=fail)
+
+    sol = step_doubling(march, T_OUT, (), Settings(rtol=1e-9, atol=0.0, initial_step=0.1, confirm=True, max_halvings=3))
+    assert sol.status == 0 and sol.error_estimate is None and "no estimate at the final step" in sol.warnings[0]
+
+
+def test_a_held_beam_beyond_the_model_range_is_warned_of():
+    """With the tip held, the tip cannot show it: the midspan's deflection is watched (the strip without
+    membrane tension, linear formulation, driven 2 m: about 10 % of its length at midspan)."""
+    raw, label = load("strip")
+    raw["model"] = {"formulation": "linear"}
+    raw["modes"]["lateral"] = 8
+    raw["motion"]["chain"][0]["final"] = 2.0
+    raw["simulation"].update(t_end=0.5, step=2.5e-4)
+    sc = parse(raw, label)
+    r = run(sc)
+    assert r.ok and np.abs(r.tip[:, 1:3]).max() < 1e-12
+    assert any("beam at x = " in w and "outside the model's range" in w for w in r.warnings)

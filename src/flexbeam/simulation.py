@@ -73,7 +73,10 @@ def output_times(t_end: float, output_step: float) -> np.ndarray:
     """0, output_step, ..., t_end (t_end included even when not a multiple of the step)."""
     n = int(np.floor(t_end / output_step + 1e-9))
     t = output_step * np.arange(n + 1)
-    return t if abs(t[-1] - t_end) <= 1e-9 * t_end else np.append(t, t_end)
+    if abs(t[-1] - t_end) <= 1e-9 * t_end:
+        t[-1] = t_end  # exactly: the last output is the run's end (0.1 * 3 is 0.30000000000000004)
+        return t
+    return np.append(t, t_end)
 
 
 def initial_step(model: Model, t_end: float) -> float:
@@ -106,13 +109,18 @@ def _status(sol, tip, length):
             f"t = {sol.t[last]:.6g} s, far outside the small-deformation model (an unstable or divergent response)"), last
 
 
-def _warnings(sol, tip, length: float) -> list[str]:
-    """The solver's warnings, and one if the tip leaves the model's range."""
+def _warnings(model: Model, sol, eta: np.ndarray, Z: np.ndarray) -> list[str]:
+    """The solver's warnings, and one if a deflection leaves the model's range: at the tip, and at the
+    midspan when the tip is held (the stations of `Model.observed`); eta: the integrated coordinates, q = Z eta."""
     out = list(sol.warnings)
-    peak = float(np.linalg.norm(tip[:, 1:3], axis=1).max() / length) if len(tip) else 0.0
-    if peak > MODEL_RANGE:
-        out.append(f"the tip deflects by {100 * peak:.1f} % of the beam length, beyond the {100 * MODEL_RANGE:.0f} % "
-                   "where a model linear in the deformation holds: the results are outside the model's range")
+    L = model.beam.length
+    for station in model.observed:
+        u = station.map(Z).deformation(eta)
+        peak = float(np.linalg.norm(u[:, 1:3], axis=1).max() / L) if len(u) else 0.0
+        if peak > MODEL_RANGE:
+            where = "tip" if station.x == L else f"beam at x = {station.x:g} m"
+            out.append(f"the {where} deflects by {100 * peak:.1f} % of the beam length, beyond the {100 * MODEL_RANGE:.0f} % "
+                       "where a model linear in the deformation holds: the results are outside the model's range")
     return out
 
 
@@ -195,7 +203,7 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     status, rows = _status(sol, tip, model.beam.length)
     stats = _stats(model, method, sol, eqs.size, wall) | {"torsion_bending_active": coupling is not None}
     return Result(sol.t[:rows], sol.d[:rows], sol.v[:rows], Z, tip[:rows], _rows(model.constraint_residual, sol.d[:rows], Z),
-                  status, stats, warnings=_warnings(sol, tip[:rows], model.beam.length))
+                  status, stats, warnings=_warnings(model, sol, sol.d[:rows], Z))
 
 
 FREE_METHODS = ("generalized_alpha",)
@@ -249,7 +257,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": system.coupling is not None}
     return Result(sol.t[:rows], sol.d[:rows, nb:], sol.v[:rows, nb:], Z, tip[:rows], model.constraint_residual(q[:rows]),
-                  status, stats, history, _warnings(sol, tip[:rows], model.beam.length))
+                  status, stats, history, _warnings(model, sol, sol.d[:rows, nb:], Z))
 
 
 def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:

@@ -152,7 +152,7 @@ FREE_MOTION_KEYS = ("kind", "base_mass", "base_inertia", "root_position", "free_
                     "initial_velocity", "initial_tip_displacement", "initial_mode_amplitudes", "base_equations",
                     "torques", "forces", "gravity")
 LOAD_LAWS = ("constant", "pulse", "sine", "table")
-TORSION_BENDING = ("second_order", "linear")
+TORSION_BENDING = ("second_order", "linear", "auto")
 SIMULATION_KEYS = ("t_end", "output_step", "method", "rtol", "atol", "step", "rho_inf", "constraints",
                    "baumgarte_alpha", "baumgarte_beta")
 DEFAULT_SETTINGS = Settings()
@@ -449,11 +449,11 @@ def parse(raw: dict, label: str = "scenario") -> Scenario:
                               modes["axial"], modes["torsion"], kind == "free", tip_body is not None)
         except ModelError as exc:
             r.problems.extend(exc.problems)
+    if options is not None and options.generalized_alpha_only and sim["method"] != "generalized_alpha":
+        r.problems.append(f"simulation.method = {sim['method']!r} cannot integrate nonlinear constraints or strain "
+                          f"(tip {ends['tip']!r}, formulation {formulation!r}); expected 'generalized_alpha'")
     if r.problems:
         raise ScenarioError(r.problems, label)
-    if options.generalized_alpha_only and sim["method"] != "generalized_alpha":
-        raise ScenarioError([f"simulation.method = {sim['method']!r} cannot integrate nonlinear constraints or strain "
-                             f"(tip {ends['tip']!r}, formulation {formulation!r}); expected 'generalized_alpha'"], label)
     understood = {
         "beam": beam,
         "modes": modes,

@@ -104,7 +104,11 @@ def alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
 def _segments(t_end: float, h: float, breakpoints, refine: int) -> list[tuple[float, float, int]]:
     """(start, end, steps) of the stretches between breakpoints: refine * ceil(length / h) equal steps each,
     so the grid of refine = 2 contains the grid of refine = 1."""
-    edges = [0.0] + sorted(b for b in breakpoints if 0.0 < b < t_end) + [t_end]
+    edges = [0.0]
+    for b in sorted(breakpoints):  # inside, and apart from the ends and from each other (by 1e-9 t_end)
+        if edges[-1] + 1e-9 * t_end < b < t_end * (1.0 - 1e-9):
+            edges.append(b)
+    edges.append(t_end)
     return [(a, b, refine * max(1, int(np.ceil((b - a) / h - 1e-9)))) for a, b in zip(edges[:-1], edges[1:])]
 
 
@@ -245,7 +249,7 @@ def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndar
             # Newton failure up to the cap, a non-finite state unless the finer step got no further
             # (then the response itself diverges)
             if settings.step is None and halving < levels - 1 and (run.newton_failed or run.reached > stopped + 0.01 * t_end):
-                previous, stopped = None, stopped if run.newton_failed else run.reached
+                previous, err, stopped = None, None, stopped if run.newton_failed else run.reached
                 continue
             return solution(run, -1, f"generalized_alpha with step {h:.4g} s: {run.message}", h)
         if settings.step:
@@ -260,7 +264,7 @@ def step_doubling(march: Callable[[np.ndarray, object], Segment], t_out: np.ndar
             if err <= 1.0 and confirmed:
                 return solution(run, 0, "converged by step doubling", h)
         previous = y
-    estimate = "no estimate" if err is None else f"estimated error {err:.3g} x tol"
+    estimate = "no estimate at the final step (the run before it failed)" if err is None else f"estimated error {err:.3g} x tol"
     warning = (f"step doubling did not reach the tolerance within its cap of {settings.max_halvings} halvings: "
                f"{estimate} at step {h:.4g} s (raise simulation.rtol, or set simulation.step)")
     return solution(run, 0, "completed at the refinement cap", h, [warning])
