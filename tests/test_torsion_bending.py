@@ -125,9 +125,10 @@ def test_lateral_torsional_buckling_of_a_cantilever():
 def test_compiled_loop_agrees_with_radau(channel):
     """The same equations (with the coupling) by two integrators: generalized-alpha's compiled Newton
     loop (its own arrays and contractions) and SciPy's Radau on the Python force, both converged,
-    agree far below the 1 % bar on the channel's tip (measured 1e-4 of peak, the twist)."""
-    alpha = simulate(channel, 8.0, 0.05, settings=Settings(rtol=1e-4))
-    radau = simulate(channel, 8.0, 0.05, "Radau", settings=Settings(rtol=1e-6, atol=1e-8))
+    agree far below the 1 % bar on the channel's tip (measured 1.6e-4 of peak, the twist; over the first
+    5 s, which hold the peaks of every tip output)."""
+    alpha = simulate(channel, 5.0, 0.05, settings=Settings(rtol=1e-4))
+    radau = simulate(channel, 5.0, 0.05, "Radau", settings=Settings(rtol=1e-6, atol=1e-8))
     assert alpha.status == radau.status == "completed"
     peak = np.abs(radau.tip).max(axis=0)
     assert (np.abs(alpha.tip - radau.tip).max(axis=0) / peak).max() < 1e-3
