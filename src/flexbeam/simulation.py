@@ -244,8 +244,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     sol = coupled_alpha(system, t_out, d0, v0, np.eye(3), flexible)
     wall = time.perf_counter() - start
     rigid_sol = coupled_alpha(rigid, t_out, d0[:nb], v_base, np.eye(3), replace(settings, observe=observe_base))
-    q, q_dot = sol.d[:, nb:] @ Z.T, sol.v[:, nb:] @ Z.T
-    tip = model.tip.deformation(q)
+    eta = sol.d[:, nb:]
+    tip = _rows(model.tip.deformation, eta, Z)
     status, rows = _status(sol, tip, model.beam.length)
     history = base_history(model, system, Z, sol.d[:rows], sol.v[:rows], sol.attitude[:rows])
     rigid_omega = np.full((rows, 3), np.nan)  # NaN where the rigid run stopped early
@@ -256,8 +256,8 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     w = rest_frequencies(system)
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": system.coupling is not None}
-    return Result(sol.t[:rows], sol.d[:rows, nb:], sol.v[:rows, nb:], Z, tip[:rows], model.constraint_residual(q[:rows]),
-                  status, stats, history, _warnings(model, sol, sol.d[:rows, nb:], Z))
+    return Result(sol.t[:rows], eta[:rows], sol.v[:rows, nb:], Z, tip[:rows], _rows(model.constraint_residual, eta[:rows], Z),
+                  status, stats, history, _warnings(model, sol, eta[:rows], Z))
 
 
 def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:
