@@ -109,16 +109,17 @@ def _status(sol, tip, length):
             f"t = {sol.t[last]:.6g} s, far outside the small-deformation model (an unstable or divergent response)"), last
 
 
-def _warnings(model: Model, sol, eta: np.ndarray, Z: np.ndarray) -> list[str]:
-    """The solver's warnings, and one if a deflection leaves the model's range: at the tip, and at the
-    midspan when the tip is held (the stations of `Model.observed`); eta: the integrated coordinates, q = Z eta."""
+def _warnings(model: Model, sol, tip: np.ndarray, eta: np.ndarray, Z: np.ndarray) -> list[str]:
+    """The solver's warnings, and one if a deflection leaves the model's range: at the tip (its history
+    `tip`), and at the midspan when the tip is held (the other stations of `Model.observed`); eta: the
+    integrated coordinates, q = Z eta."""
     out = list(sol.warnings)
     L = model.beam.length
     for station in model.observed:
-        u = station.map(Z).deformation(eta)
+        u = tip if station is model.tip else station.map(Z).deformation(eta)
         peak = float(np.linalg.norm(u[:, 1:3], axis=1).max() / L) if len(u) else 0.0
         if peak > MODEL_RANGE:
-            where = "tip" if station.x == L else f"beam at x = {station.x:g} m"
+            where = "tip" if station is model.tip else f"beam at x = {station.x:g} m"
             out.append(f"the {where} deflects by {100 * peak:.1f} % of the beam length, beyond the {100 * MODEL_RANGE:.0f} % "
                        "where a model linear in the deformation holds: the results are outside the model's range")
     return out
@@ -199,11 +200,11 @@ def simulate(model: Model, t_end: float, output_step: float, method: str = "gene
     else:  # linear, or with the torsion-bending coupling alone: every method, the compiled loop for generalized_alpha
         sol = METHODS[method](eqs, model.motion, t_out, zero, zero, settings, coupling)
     wall = time.perf_counter() - start
-    tip = _rows(model.tip.deformation, sol.d, Z)
+    tip = model.tip.map(Z).deformation(sol.d)  # in the integration coordinates: q is never formed
     status, rows = _status(sol, tip, model.beam.length)
     stats = _stats(model, method, sol, eqs.size, wall) | {"torsion_bending_active": coupling is not None}
     return Result(sol.t[:rows], sol.d[:rows], sol.v[:rows], Z, tip[:rows], _rows(model.constraint_residual, sol.d[:rows], Z),
-                  status, stats, warnings=_warnings(model, sol, sol.d[:rows], Z))
+                  status, stats, warnings=_warnings(model, sol, tip[:rows], sol.d[:rows], Z))
 
 
 FREE_METHODS = ("generalized_alpha",)
@@ -245,7 +246,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     wall = time.perf_counter() - start
     rigid_sol = coupled_alpha(rigid, t_out, d0[:nb], v_base, np.eye(3), replace(settings, observe=observe_base))
     eta = sol.d[:, nb:]
-    tip = _rows(model.tip.deformation, eta, Z)
+    tip = model.tip.map(Z).deformation(eta)
     status, rows = _status(sol, tip, model.beam.length)
     history = base_history(model, system, Z, sol.d[:rows], sol.v[:rows], sol.attitude[:rows])
     rigid_omega = np.full((rows, 3), np.nan)  # NaN where the rigid run stopped early
@@ -257,7 +258,7 @@ def _simulate_free(model: Model, t_end: float, output_step: float, method: str, 
     history["rest_frequencies"] = w[w > 1e-9 * max(w.max(), 1e-300)]
     stats = _stats(model, method, sol, len(keep), wall) | {"torsion_bending_active": system.coupling is not None}
     return Result(sol.t[:rows], eta[:rows], sol.v[:rows, nb:], Z, tip[:rows], _rows(model.constraint_residual, eta[:rows], Z),
-                  status, stats, history, _warnings(model, sol, eta[:rows], Z))
+                  status, stats, history, _warnings(model, sol, tip[:rows], eta[:rows], Z))
 
 
 def free_system(model: Model, eta0: np.ndarray) -> tuple[CoupledSystem, CoupledSystem, np.ndarray]:
